@@ -1,0 +1,4 @@
+# The knitsim command: a thin layer of option parsing over knitsim::core.
+add_executable(knitsim main.cpp fabric_options.cpp commands.cpp)
+target_link_libraries(knitsim PRIVATE knitsim::core CLI11::CLI11 knitsim::warnings)
+target_compile_definitions(knitsim PRIVATE KNITSIM_VERSION="${PROJECT_VERSION}")

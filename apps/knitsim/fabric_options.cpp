@@ -1,0 +1,36 @@
+#include "fabric_options.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "knitsim/spec.hpp"
+
+namespace knitsim::cli {
+
+void FabricOptions::addTo(CLI::App& command) {
+  const FabricSpec defaults;
+  const nlohmann::json defaultJson = specToJson(defaults);
+  for (const SpecKey& key : specKeys()) {
+    std::string names(key.option);
+    if (!key.shortOption.empty()) names = std::string(key.shortOption) + "," + names;
+    std::string help(key.help);
+    if (auto it = defaultJson.find(std::string(key.key)); it != defaultJson.end())
+      help += " [default: " + it->dump() + "]";
+    const std::string k(key.key);
+    // Taken as text and parsed by the library, so a spec file and the command line give the same
+    // messages for the same mistakes.
+    options_[k] = command.add_option(names, values_[k], help)->option_text("TEXT")->group("Fabric");
+  }
+  command.add_option("--spec", specPath_, "JSON file with the same settings as snake_case keys")
+      ->group("Fabric");
+}
+
+FabricSpec FabricOptions::resolve() const {
+  FabricSpec spec;
+  if (!specPath_.empty()) spec = loadSpecFile(specPath_, spec);
+  for (const auto& [key, option] : options_)
+    if (option->count() > 0) setSpecField(spec, key, values_.at(key));
+  spec.validate();
+  return spec;
+}
+
+}  // namespace knitsim::cli

@@ -1,0 +1,26 @@
+#pragma once
+// The options every subcommand shares: the loop parameters, the fabric size, the origin, yarn
+// colours and diameters, and --spec FILE. Values on the command line override the spec file.
+
+#include <CLI/CLI.hpp>
+#include <map>
+#include <string>
+
+#include "knitsim/fabric.hpp"
+
+namespace knitsim::cli {
+
+class FabricOptions {
+ public:
+  //! Adds the shared options to a subcommand.
+  void addTo(CLI::App& command);
+  //! Defaults, then the spec file, then the command line; validated. Throws InvalidInputError.
+  [[nodiscard]] FabricSpec resolve() const;
+
+ private:
+  std::map<std::string, std::string> values_;  // spec key -> text as given
+  std::map<std::string, CLI::Option*> options_;
+  std::string specPath_;
+};
+
+}  // namespace knitsim::cli

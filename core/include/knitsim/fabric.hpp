@@ -1,0 +1,105 @@
+#pragma once
+// A knitted fabric of m courses × n wales (steps 2, 3 and 6 of the paper). Each stitch cell has a
+// type and a yarn, so other stitches and colour patterns can be set per cell; the geometry of a
+// plain course is one loop's centreline repeated, computed once and shared by every loop.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "knitsim/loop_model.hpp"
+#include "knitsim/nurbs.hpp"
+
+namespace knitsim {
+
+//! A colour with components in [0, 1].
+struct Rgb {
+  float r = 0.0F;
+  float g = 0.0F;
+  float b = 0.0F;
+  friend bool operator==(const Rgb&, const Rgb&) = default;
+};
+
+//! "#rrggbb" or "#rgb" -> Rgb. Throws InvalidParameterError(field, ...) otherwise.
+[[nodiscard]] Rgb parseHexColor(const std::string& field, const std::string& text);
+[[nodiscard]] std::string toHex(const Rgb& color);
+
+//! A yarn as the renderer and the exporters see it.
+struct Yarn {
+  Rgb color;
+  double diameter = 0.0;  //!< mm
+};
+
+//! What the needle did in a cell. Only Knit is modelled so far; the enum is the extension point for
+//! purl, tuck and miss.
+enum class StitchType : std::uint8_t { Knit };
+
+struct Stitch {
+  StitchType type = StitchType::Knit;
+  std::uint16_t yarn = 0;  //!< index into Fabric::yarns()
+  friend bool operator==(const Stitch&, const Stitch&) = default;
+};
+
+inline constexpr int kMaxCourses = 100000;
+inline constexpr int kMaxWales = 100000;
+inline constexpr long kMaxLoops = 10'000'000;  // m·n: ten million loops, about a hundred sweaters
+inline constexpr int kMaxYarns = 256;
+
+inline const Rgb kDefaultYarnColor{0.93F, 0.90F, 0.84F};  // undyed cotton
+
+//! Everything the user chooses about a fabric: what a spec file or the command line holds.
+struct FabricSpec {
+  LoopParameters loop;
+  int courses = 12;                  //!< m
+  int wales = 12;                    //!< n
+  Vec3 origin = Vec3::Zero();        //!< where P0 of loop (0, 0) sits
+  std::vector<Rgb> courseColors;     //!< cycled over courses (stripes); empty: one undyed yarn
+  std::vector<double> courseYarnDiameters;  //!< cycled over courses; empty: loop.yarnDiameter
+
+  //! Throws InvalidParameterError naming the first field out of range.
+  void validate() const;
+};
+
+class Fabric {
+ public:
+  //! Validates the spec, lays out the stitch cells and computes the loop centreline once.
+  explicit Fabric(FabricSpec spec);
+
+  [[nodiscard]] const FabricSpec& spec() const noexcept { return spec_; }
+  [[nodiscard]] const LoopParameters& loop() const noexcept { return spec_.loop; }
+  [[nodiscard]] int courses() const noexcept { return spec_.courses; }
+  [[nodiscard]] int wales() const noexcept { return spec_.wales; }
+  [[nodiscard]] long loopCount() const noexcept { return long{spec_.courses} * spec_.wales; }
+
+  [[nodiscard]] const std::vector<Yarn>& yarns() const noexcept { return yarns_; }
+  [[nodiscard]] const Stitch& stitch(int course, int wale) const;
+  void setStitch(int course, int wale, const Stitch& stitch);
+  //! The yarn of a course: plain courses are knitted from one yarn.
+  [[nodiscard]] const Yarn& courseYarn(int course) const;
+
+  //! Offset of loop (i, j) from loop (0, 0): (j·W, i·C, 0) (the paper's step 6, 0-based).
+  [[nodiscard]] Vec3 loopOffset(int course, int wale) const;
+
+  //! The centreline of one loop with P0 at (0, 0, 0): loop (i, j) is it moved by
+  //! spec().origin + loopOffset(i, j).
+  [[nodiscard]] const LoopCenterline& centerline() const noexcept { return centerline_; }
+
+  //! Course i's yarn: one cubic curve on u in [0, n] through its 16·n + 1 data points.
+  [[nodiscard]] NurbsCurve courseCurve(int course) const;
+  //! The course's data points in path order, 16·n + 1 of them.
+  [[nodiscard]] std::vector<Vec3> courseDataPoints(int course) const;
+  //! The parameters at which courseCurve meets courseDataPoints.
+  [[nodiscard]] std::vector<double> courseDataParameters() const;
+  //! The centreline point at course parameter u (loop floor(u)), without building the course curve.
+  [[nodiscard]] Vec3 coursePoint(int course, double u) const;
+
+ private:
+  void checkCell(int course, int wale) const;
+
+  FabricSpec spec_;
+  std::vector<Yarn> yarns_;
+  std::vector<Stitch> stitches_;  // course-major: index i·n + j
+  LoopCenterline centerline_;
+};
+
+}  // namespace knitsim

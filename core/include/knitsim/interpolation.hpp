@@ -1,0 +1,85 @@
+#pragma once
+// Global curve interpolation: control points computed from data points so that the curve passes
+// through every data point (The NURBS Book, section 9.2). This is step 5 of the paper's algorithm.
+
+#include <span>
+#include <vector>
+
+#include "knitsim/nurbs.hpp"
+
+namespace knitsim {
+
+//! How data points are assigned curve parameters.
+enum class ParameterMethod {
+  ChordLength,  //!< spacing proportional to |Q_{k+1} - Q_k| (eq. 9.5)
+  Centripetal,  //!< spacing proportional to sqrt|Q_{k+1} - Q_k| (eq. 9.6), tames sharp turns
+  Uniform,      //!< equal spacing
+};
+
+//! Parameters in [0, 1] for the points of an open polyline (first 0, last 1).
+//! Throws InvalidInputError when consecutive points coincide.
+[[nodiscard]] std::vector<double> openParameters(std::span<const Vec3> points, ParameterMethod method);
+
+//! A curve through data points together with the parameter at which it meets each of them.
+struct InterpolatedCurve {
+  NurbsCurve curve;
+  std::vector<double> parameters;  //!< curve(parameters[k]) == points[k]
+};
+
+//! Clamped open interpolation of degree p through points Q_0..Q_n: parameters by `method`, knots
+//! by averaging (eq. 9.8), control points from the banded collocation system (A9.1).
+[[nodiscard]] InterpolatedCurve interpolateOpen(std::span<const Vec3> points, int degree,
+                                                ParameterMethod method = ParameterMethod::ChordLength);
+
+//! A curve that repeats with a drift: C(u + 1) = C(u) + drift for every u. With drift zero it is
+//! closed; the yarn of a course has drift (W, 0, 0), one period per loop. It is a uniform-weight
+//! NURBS whose knots and control points repeat with period N:
+//!   knot(k + N) = knot(k) + 1,   P(i + N) = P(i) + drift,
+//! so the curve is C^(p-1) everywhere, its joints between periods included, and every period is an
+//! exact translate of the first.
+class PeriodicCurve {
+ public:
+  PeriodicCurve(int degree, std::vector<double> periodKnots, std::vector<Vec3> periodControlPoints,
+                Vec3 drift);
+
+  [[nodiscard]] int degree() const noexcept { return degree_; }
+  [[nodiscard]] int periodSize() const noexcept { return static_cast<int>(controlPoints_.size()); }
+  [[nodiscard]] const Vec3& drift() const noexcept { return drift_; }
+  //! knot(k) for any integer k: period knots in [0, 1) repeated with period 1.
+  [[nodiscard]] double knot(long k) const;
+  //! P(i) for any integer i: period control points repeated with the drift.
+  [[nodiscard]] Vec3 controlPoint(long i) const;
+  [[nodiscard]] const std::vector<Vec3>& periodControlPoints() const noexcept { return controlPoints_; }
+  [[nodiscard]] const std::vector<double>& periodKnots() const noexcept { return knots_; }
+
+  //! C(u) for any real u.
+  [[nodiscard]] Vec3 point(double u) const;
+  //! C(u), C'(u), ..., C^(order)(u) for any real u.
+  [[nodiscard]] std::vector<Vec3> derivatives(double u, int order,
+                                              KnotSide side = KnotSide::Right) const;
+
+  //! The same curve as an ordinary NURBS on [first, first + periods]: periods·N + p control points
+  //! and an unclamped knot vector. A course of n loops is toNurbs(0, n).
+  [[nodiscard]] NurbsCurve toNurbs(long first, long periods) const;
+
+ private:
+  int degree_;
+  std::vector<double> knots_;
+  std::vector<Vec3> controlPoints_;
+  Vec3 drift_;
+  NurbsCurve firstPeriod_;  // toNurbs(0, 1), evaluated for every u after reduction to [0, 1)
+};
+
+//! Periodic interpolation through Q_0..Q_{N-1} of one period, where the next period starts at
+//! Q_0 + drift. Parameters by `method` over the period's N chords (Q_{N-1} to Q_0 + drift last),
+//! scaled to [0, 1); for odd degree the knots are the parameters, for even degree the midpoints
+//! between them, which keeps the collocation matrix well conditioned.
+struct PeriodicInterpolation {
+  PeriodicCurve curve;
+  std::vector<double> parameters;  //!< curve.point(parameters[k]) == points[k]
+};
+[[nodiscard]] PeriodicInterpolation interpolatePeriodic(
+    std::span<const Vec3> points, const Vec3& drift, int degree = 3,
+    ParameterMethod method = ParameterMethod::ChordLength);
+
+}  // namespace knitsim

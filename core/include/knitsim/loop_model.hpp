@@ -1,0 +1,62 @@
+#pragma once
+// The plain (single jersey) loop of the paper: 17 data points given as fractions of the loop width
+// W and height H (Table I), with z = T·sin(π·y/H), and the order in which the yarn passes them.
+// Steps 1 to 5 of the paper's algorithm: parameters -> data points -> control points -> curve.
+
+#include <array>
+
+#include "knitsim/interpolation.hpp"
+#include "knitsim/types.hpp"
+
+namespace knitsim {
+
+//! The paper's loop parameters, in millimetres. The defaults describe a dry-relaxed single jersey
+//! of 30 tex (Ne 20) cotton; docs/model.md derives them.
+struct LoopParameters {
+  double loopWidth = 0.74;       //!< W: wale spacing, loop start to next loop start along x
+  double loopHeight = 1.20;      //!< H: sinker base (y = 0) to needle-loop head (y = H)
+  double yarnDiameter = 0.196;   //!< d: diameter of the circular cross-section
+  double courseSpacing = 0.56;   //!< C: y offset between consecutive courses (C < H: they overlap)
+  double thickness = 0.40;       //!< T: amplitude of the centreline's z excursion
+
+  //! Throws InvalidParameterError naming the first field that is not finite and > 0.
+  void validate() const;
+};
+
+inline constexpr int kLoopDataPointCount = 17;
+
+//! Table I: (fx, fy) of P0..P16, in id order. x = fx·W, y = fy·H.
+inline constexpr std::array<std::array<double, 2>, kLoopDataPointCount> kTableI = {{
+    {0.0, 0.0},       {0.3493, 0.2035}, {0.2398, 0.4954}, {0.1488, 0.7874}, {0.5000, 1.0},
+    {0.8512, 0.7874}, {0.7602, 0.4954}, {0.6507, 0.2035}, {1.0, 0.0},       {0.2500, 0.0407},
+    {0.3145, 0.3494}, {0.1751, 0.6486}, {0.2190, 0.9230}, {0.7810, 0.9230}, {0.8249, 0.6486},
+    {0.6855, 0.3494}, {0.7500, 0.0407},
+}};
+
+//! The order along the yarn: sinker base, up the left leg, round the head, down the right leg.
+inline constexpr std::array<int, kLoopDataPointCount> kPathOrder = {
+    0, 9, 1, 10, 2, 11, 3, 12, 4, 13, 5, 14, 6, 15, 7, 16, 8};
+
+//! Data point P_id of a loop whose P0 sits at `origin` (Table I).
+[[nodiscard]] Vec3 loopDataPoint(const LoopParameters& loop, int id, const Vec3& origin = Vec3::Zero());
+
+//! P0..P16 in id order.
+[[nodiscard]] std::array<Vec3, kLoopDataPointCount> loopDataPoints(const LoopParameters& loop,
+                                                                   const Vec3& origin = Vec3::Zero());
+
+//! P0..P16 in the order the yarn passes them (kPathOrder); the last is P8 = P0 + (W, 0, 0).
+[[nodiscard]] std::array<Vec3, kLoopDataPointCount> loopPathPoints(const LoopParameters& loop,
+                                                                   const Vec3& origin = Vec3::Zero());
+
+//! The centreline of one loop as a periodic cubic curve with drift (W, 0, 0): one period per loop,
+//! u in [j, j+1] is loop j, and u = k-th data parameter (+ j) meets the k-th path point (+ j·W).
+//! P8 of a loop is P0 of the next, so the 16 points P0..P16 without P8 make up one period.
+struct LoopCenterline {
+  PeriodicCurve curve;
+  std::array<double, kLoopDataPointCount> dataParameters;  //!< in path order, last = 1
+};
+[[nodiscard]] LoopCenterline loopCenterline(const LoopParameters& loop,
+                                            const Vec3& origin = Vec3::Zero(),
+                                            ParameterMethod method = ParameterMethod::ChordLength);
+
+}  // namespace knitsim

@@ -1,0 +1,304 @@
+#include "knitsim/spec.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "knitsim/errors.hpp"
+
+namespace knitsim {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr std::array kKeys = {
+    SpecKey{"loop_width", "--loop-width", "-W", SpecValueKind::Length,
+            "loop width W in mm: wale spacing"},
+    SpecKey{"loop_height", "--loop-height", "-H", SpecValueKind::Length,
+            "loop height H in mm: sinker base to needle-loop head"},
+    SpecKey{"yarn_diameter", "--yarn-diameter", "-d", SpecValueKind::Length,
+            "yarn diameter d in mm"},
+    SpecKey{"course_spacing", "--course-spacing", "-C", SpecValueKind::Length,
+            "course spacing C in mm: y offset between courses"},
+    SpecKey{"thickness", "--thickness", "-T", SpecValueKind::Length,
+            "thickness T in mm: amplitude of the centreline's z excursion"},
+    SpecKey{"courses", "--courses", "-m", SpecValueKind::Count, "number of courses m (rows)"},
+    SpecKey{"wales", "--wales", "-n", SpecValueKind::Count, "number of wales n (columns)"},
+    SpecKey{"origin", "--origin", "", SpecValueKind::Point,
+            "X,Y,Z of P0 of the first loop, in mm"},
+    SpecKey{"colors", "--colors", "", SpecValueKind::ColorList,
+            "yarn colours cycled over courses, e.g. \"#c0392b,#ecf0f1\""},
+    SpecKey{"yarn_diameters", "--yarn-diameters", "", SpecValueKind::LengthList,
+            "yarn diameters in mm cycled over courses, e.g. 0.2,0.3"},
+};
+
+std::string inQuotes(std::string_view s) { return "'" + std::string(s) + "'"; }
+
+const SpecKey* findKey(std::string_view key) {
+  for (const SpecKey& k : kKeys)
+    if (k.key == key) return &k;
+  return nullptr;
+}
+
+size_t editDistance(std::string_view a, std::string_view b) {
+  std::vector<size_t> prev(b.size() + 1);
+  std::vector<size_t> cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+[[noreturn]] void unknownKey(std::string_view key) {
+  std::string msg = "is not a spec key";
+  const SpecKey* best = nullptr;
+  size_t bestDistance = 3;  // suggest only close matches
+  for (const SpecKey& k : kKeys) {
+    const size_t dist = editDistance(key, k.key);
+    if (dist < bestDistance) {
+      bestDistance = dist;
+      best = &k;
+    }
+  }
+  if (best) msg += " (did you mean " + inQuotes(best->key) + "?)";
+  msg += "; allowed keys:";
+  for (const SpecKey& k : kKeys) msg += " " + std::string(k.key);
+  throw InvalidParameterError(std::string(key), msg);
+}
+
+std::string trim(const std::string& s) {
+  const auto first = s.find_first_not_of(" \t");
+  if (first == std::string::npos) return {};
+  const auto last = s.find_last_not_of(" \t");
+  return s.substr(first, last - first + 1);
+}
+
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::string item;
+  std::istringstream in(text);
+  while (std::getline(in, item, ',')) items.push_back(trim(item));
+  if (!text.empty() && text.back() == ',') items.emplace_back();
+  return items;
+}
+
+// Lengths are checked for > 0 here as well as in validate(), so the message can quote the text.
+double parseLength(std::string_view field, const std::string& text) {
+  return parseFiniteNumber(field, text);
+}
+
+int parseCount(std::string_view field, const std::string& text) {
+  const long v = parseWholeNumber(field, text);
+  const long limit = field == "courses" ? kMaxCourses : kMaxWales;
+  if (v < 1 || v > limit)
+    throw InvalidParameterError(std::string(field), "must be a whole number from 1 to " +
+                                                        std::to_string(limit) + ", got " + text);
+  return static_cast<int>(v);
+}
+
+Vec3 parsePoint(std::string_view field, const std::string& text) {
+  const auto items = splitList(text);
+  if (items.size() != 3)
+    throw InvalidParameterError(std::string(field),
+                                "must be three finite numbers X,Y,Z in mm, got " + inQuotes(text));
+  Vec3 p;
+  for (int k = 0; k < 3; ++k) p[k] = parseFiniteNumber(field, items[static_cast<size_t>(k)]);
+  return p;
+}
+
+void setFromJson(FabricSpec& spec, const SpecKey& key, const json& value) {
+  const std::string field(key.key);
+  const auto number = [&](const json& v, const char* what) {
+    if (!v.is_number())
+      throw InvalidParameterError(field, std::string("must be ") + what + ", got " + v.dump());
+    return v.get<double>();
+  };
+  switch (key.kind) {
+    case SpecValueKind::Length: {
+      const double v = number(value, "a length in mm (a JSON number)");
+      if (field == "loop_width") spec.loop.loopWidth = v;
+      else if (field == "loop_height") spec.loop.loopHeight = v;
+      else if (field == "yarn_diameter") spec.loop.yarnDiameter = v;
+      else if (field == "course_spacing") spec.loop.courseSpacing = v;
+      else if (field == "thickness") spec.loop.thickness = v;
+      return;
+    }
+    case SpecValueKind::Count: {
+      const long limit = field == "courses" ? kMaxCourses : kMaxWales;
+      const std::string allowed = "a whole number from 1 to " + std::to_string(limit);
+      const double v = number(value, allowed.c_str());
+      if (v != std::floor(v) || v < 1 || v > static_cast<double>(limit))
+        throw InvalidParameterError(field, "must be " + allowed + ", got " + value.dump());
+      (field == "courses" ? spec.courses : spec.wales) = static_cast<int>(v);
+      return;
+    }
+    case SpecValueKind::Point: {
+      if (!value.is_array() || value.size() != 3)
+        throw InvalidParameterError(field, "must be an array of three numbers [x, y, z] in mm, got " +
+                                               value.dump());
+      for (size_t k = 0; k < 3; ++k)
+        spec.origin[static_cast<Eigen::Index>(k)] =
+            number(value[k], "an array of three numbers [x, y, z] in mm");
+      return;
+    }
+    case SpecValueKind::ColorList: {
+      std::vector<Rgb> colors;
+      if (value.is_string()) {
+        setSpecField(spec, key.key, value.get<std::string>());
+        return;
+      }
+      if (!value.is_array() || value.empty())
+        throw InvalidParameterError(field, "must be a non-empty array of \"#rrggbb\" strings, got " +
+                                               value.dump());
+      for (const json& c : value) {
+        if (!c.is_string())
+          throw InvalidParameterError(field, "must be an array of \"#rrggbb\" strings, got " +
+                                                 c.dump());
+        colors.push_back(parseHexColor(field, c.get<std::string>()));
+      }
+      spec.courseColors = std::move(colors);
+      return;
+    }
+    case SpecValueKind::LengthList: {
+      if (!value.is_array() || value.empty())
+        throw InvalidParameterError(field, "must be a non-empty array of lengths in mm, got " +
+                                               value.dump());
+      std::vector<double> lengths;
+      for (const json& v : value) lengths.push_back(number(v, "an array of lengths in mm"));
+      spec.courseYarnDiameters = std::move(lengths);
+      return;
+    }
+  }
+}
+
+}  // namespace
+
+std::span<const SpecKey> specKeys() { return kKeys; }
+
+double parseFiniteNumber(std::string_view field, const std::string& text) {
+  const std::string t = trim(text);
+  double v = 0.0;
+  const char* first = t.data();
+  const char* last = t.data() + t.size();
+  if (!t.empty() && *first == '+') ++first;  // from_chars rejects a leading plus
+  const auto [ptr, ec] = std::from_chars(first, last, v);
+  if (t.empty() || ec != std::errc() || ptr != last || !std::isfinite(v))
+    throw InvalidParameterError(std::string(field), "must be a finite number, got " + inQuotes(text));
+  return v;
+}
+
+long parseWholeNumber(std::string_view field, const std::string& text) {
+  const std::string t = trim(text);
+  long v = 0;
+  const char* first = t.data();
+  const char* last = t.data() + t.size();
+  if (!t.empty() && *first == '+') ++first;
+  const auto [ptr, ec] = std::from_chars(first, last, v);
+  if (t.empty() || ec != std::errc() || ptr != last)
+    throw InvalidParameterError(std::string(field), "must be a whole number, got " + inQuotes(text));
+  return v;
+}
+
+void setSpecField(FabricSpec& spec, std::string_view keyName, const std::string& text) {
+  const SpecKey* key = findKey(keyName);
+  if (!key) unknownKey(keyName);
+  const std::string field(key->key);
+  switch (key->kind) {
+    case SpecValueKind::Length: {
+      json v = parseLength(field, text);
+      setFromJson(spec, *key, v);
+      return;
+    }
+    case SpecValueKind::Count: {
+      const int v = parseCount(field, text);
+      (field == "courses" ? spec.courses : spec.wales) = v;
+      return;
+    }
+    case SpecValueKind::Point: spec.origin = parsePoint(field, text); return;
+    case SpecValueKind::ColorList: {
+      std::vector<Rgb> colors;
+      for (const std::string& item : splitList(text)) colors.push_back(parseHexColor(field, item));
+      if (colors.empty())
+        throw InvalidParameterError(field, "must list at least one colour, e.g. \"#c0392b,#ecf0f1\"");
+      spec.courseColors = std::move(colors);
+      return;
+    }
+    case SpecValueKind::LengthList: {
+      std::vector<double> lengths;
+      for (const std::string& item : splitList(text)) lengths.push_back(parseLength(field, item));
+      if (lengths.empty())
+        throw InvalidParameterError(field, "must list at least one length in mm, e.g. 0.2,0.3");
+      spec.courseYarnDiameters = std::move(lengths);
+      return;
+    }
+  }
+}
+
+FabricSpec applySpecJson(const json& object, FabricSpec base) {
+  if (!object.is_object())
+    throw SpecFileError("a spec must be a JSON object of settings, got a JSON " +
+                        std::string(object.type_name()));
+  for (const auto& [name, value] : object.items()) {
+    const SpecKey* key = findKey(name);
+    if (!key) unknownKey(name);
+    setFromJson(base, *key, value);
+  }
+  return base;
+}
+
+FabricSpec loadSpecFile(const std::filesystem::path& path, FabricSpec base) {
+  const std::string name = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw SpecFileError("spec file '" + name + "' does not exist");
+  if (std::filesystem::is_directory(path, ec))
+    throw SpecFileError("spec file '" + name + "' is a directory, not a JSON file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SpecFileError("spec file '" + name + "' cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw SpecFileError("spec file '" + name + "' cannot be read");
+  json object;
+  try {
+    object = json::parse(text.str());
+  } catch (const json::parse_error& e) {
+    std::string what = e.what();
+    const auto pos = what.find("] ");
+    if (pos != std::string::npos) what = what.substr(pos + 2);
+    throw SpecFileError("spec file '" + name + "' is not valid JSON: " + what);
+  }
+  if (!object.is_object())
+    throw SpecFileError("spec file '" + name + "' must hold a JSON object of settings, not a JSON " +
+                        std::string(object.type_name()));
+  return applySpecJson(object, std::move(base));
+}
+
+json specToJson(const FabricSpec& spec) {
+  json j;
+  j["loop_width"] = spec.loop.loopWidth;
+  j["loop_height"] = spec.loop.loopHeight;
+  j["yarn_diameter"] = spec.loop.yarnDiameter;
+  j["course_spacing"] = spec.loop.courseSpacing;
+  j["thickness"] = spec.loop.thickness;
+  j["courses"] = spec.courses;
+  j["wales"] = spec.wales;
+  j["origin"] = {spec.origin.x(), spec.origin.y(), spec.origin.z()};
+  if (!spec.courseColors.empty()) {
+    json colors = json::array();
+    for (const Rgb& c : spec.courseColors) colors.push_back(toHex(c));
+    j["colors"] = colors;
+  }
+  if (!spec.courseYarnDiameters.empty()) j["yarn_diameters"] = spec.courseYarnDiameters;
+  return j;
+}
+
+}  // namespace knitsim

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs the Debian packages knitsim builds, tests and renders with, if any are missing.
+# Everything comes from Debian; nothing is downloaded at build time.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev libcli11-dev nlohmann-json3-dev   # core: vectors and solvers, CLI, JSON
+  libgtest-dev libgmock-dev libbenchmark-dev      # tests and benchmarks
+  libassimp-dev                                   # tests read exported meshes back with assimp
+  libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri  # rendering: GL loader, EGL, llvmpipe
+  libstb-dev                                      # PNG writing
+  libglfw3-dev libimgui-dev xvfb xauth            # the interactive viewer and its tests
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+# The glTF-Validator runs on Node.js; machines of this kind ship it (with npm) outside Debian's
+# packaging, so look for the command rather than the package.
+command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
+if ((${#missing[@]})); then
+  echo "install-deps: installing ${missing[*]}" >&2
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Library tests: link the core only.
+add_executable(knitsim_core_tests
+  test_nurbs.cpp
+  test_interpolation.cpp
+  test_loop_model.cpp
+  test_fabric.cpp
+  test_spec.cpp
+)
+target_link_libraries(knitsim_core_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+gtest_discover_tests(knitsim_core_tests DISCOVERY_TIMEOUT 60)
+
+# The CLI run as a process: outputs, exit codes and messages.
+add_executable(knitsim_cli_tests test_cli.cpp)
+target_link_libraries(knitsim_cli_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_cli_tests PRIVATE
+  KNITSIM_EXE="$<TARGET_FILE:knitsim>")
+add_dependencies(knitsim_cli_tests knitsim)
+gtest_discover_tests(knitsim_cli_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,202 @@
+// The knitsim executable run as a process: what it prints, its exit codes and its messages.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "knitsim/nurbs.hpp"
+#include "process.hpp"
+
+namespace knitsim {
+namespace {
+
+namespace fs = std::filesystem;
+using test::ProcessResult;
+
+ProcessResult knitsim(const std::string& args) {
+  return test::runCommand(std::string("'") + KNITSIM_EXE + "' " + args);
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+std::string describe(const ProcessResult& r) {
+  return "exit " + std::to_string(r.exitCode) + "\nstdout: " + r.out.substr(0, 300) +
+         "\nstderr: " + r.err;
+}
+
+class TempDir {
+ public:
+  TempDir() : path_(fs::temp_directory_path() / ("knitsim_cli_" + std::to_string(::getpid()))) {
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  [[nodiscard]] fs::path file(const std::string& name, const std::string& text) const {
+    std::ofstream(path_ / name) << text;
+    return path_ / name;
+  }
+  [[nodiscard]] const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+TEST(Cli, PointsIsTableIInIdOrder) {
+  const auto r = knitsim("points -W 2 -H 3 -T 0.5 --origin 1,2,3");
+  ASSERT_EQ(r.exitCode, 0) << describe(r);
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  const auto rows = lines(r.out);
+  ASSERT_EQ(rows.size(), 18u);
+  EXPECT_EQ(rows[0], "id,x,y,z");
+  EXPECT_EQ(rows[1], "0,1,2,3");
+  EXPECT_EQ(rows[9], "8,3,2,3");  // P8 = origin + (W, 0, 0)
+  // P12 = (0.2190·W, 0.9230·H, T·sin(0.9230π)) + origin
+  double x = 0, y = 0, z = 0;
+  int id = 0;
+  ASSERT_EQ(std::sscanf(rows[13].c_str(), "%d,%lf,%lf,%lf", &id, &x, &y, &z), 4);
+  EXPECT_EQ(id, 12);
+  EXPECT_NEAR(x, 1 + 0.2190 * 2, 1e-12);
+  EXPECT_NEAR(y, 2 + 0.9230 * 3, 1e-12);
+  EXPECT_NEAR(z, 3 + 0.5 * std::sin(0.9230 * M_PI), 1e-12);
+}
+
+// The curve JSON holds enough to evaluate each course independently: rebuild the curve from the
+// file and check it meets every data point at its parameter.
+TEST(Cli, CurveJsonIsSelfContained) {
+  const auto r = knitsim("curve --format json -m 3 -n 4 -C 0.5");
+  ASSERT_EQ(r.exitCode, 0) << describe(r);
+  const auto doc = nlohmann::json::parse(r.out);
+  ASSERT_EQ(doc["courses"].size(), 3u);
+  for (const auto& course : doc["courses"]) {
+    EXPECT_EQ(course["degree"], 3);
+    const auto& data = course["data_points"];
+    const auto& params = course["data_parameters"];
+    ASSERT_EQ(data.size(), 16u * 4 + 1);
+    ASSERT_EQ(params.size(), data.size());
+    std::vector<Vec3> ctrl;
+    for (const auto& p : course["control_points"]) ctrl.emplace_back(p[0], p[1], p[2]);
+    const NurbsCurve c(3, course["knots"].get<std::vector<double>>(), ctrl,
+                       course["weights"].get<std::vector<double>>());
+    for (size_t k = 0; k < data.size(); ++k) {
+      const Vec3 q(data[k][0], data[k][1], data[k][2]);
+      EXPECT_LT((c.point(params[k].get<double>()) - q).norm(), 1e-9) << "course "
+                                                                     << course["course"] << " k " << k;
+    }
+    EXPECT_NEAR(data[0][1].get<double>(), 0.5 * course["course"].get<double>(), 1e-12);
+  }
+}
+
+TEST(Cli, PathSamplesEveryCourse) {
+  const auto r = knitsim("path -m 2 -n 3 --samples-per-loop 10");
+  ASSERT_EQ(r.exitCode, 0) << describe(r);
+  const auto rows = lines(r.out);
+  ASSERT_EQ(rows.size(), 1u + 2u * (3u * 10u + 1u));
+  EXPECT_EQ(rows[0], "course,x,y,z");
+  EXPECT_EQ(rows[1].substr(0, 2), "0,");
+  EXPECT_EQ(rows.back().substr(0, 2), "1,");
+}
+
+TEST(Cli, SpecFileAndOverrides) {
+  TempDir dir;
+  const auto spec = dir.file("spec.json", R"({"loop_width": 2, "courses": 2, "wales": 1})");
+  auto r = knitsim("points --spec '" + spec.string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << describe(r);
+  EXPECT_EQ(lines(r.out)[9], "8,2,0,0");
+  r = knitsim("points --spec '" + spec.string() + "' -W 3");  // the command line wins
+  ASSERT_EQ(r.exitCode, 0) << describe(r);
+  EXPECT_EQ(lines(r.out)[9], "8,3,0,0");
+}
+
+TEST(Cli, OutputFileIsWrittenWholeOrNotAtAll) {
+  TempDir dir;
+  const fs::path out = dir.path() / "points.csv";
+  auto r = knitsim("points -o '" + out.string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << describe(r);
+  EXPECT_EQ(lines(test::readFile(out)).size(), 18u);
+  EXPECT_TRUE(r.out.empty());
+  r = knitsim("points -o '" + (dir.path() / "missing" / "p.csv").string() + "'");
+  EXPECT_EQ(r.exitCode, 1) << describe(r);
+  EXPECT_FALSE(fs::exists(dir.path() / "missing"));
+  // Only the one finished file is left in the folder: no temporaries.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 1);
+}
+
+TEST(Cli, HelpAndVersion) {
+  auto r = knitsim("--version");
+  EXPECT_EQ(r.exitCode, 0);
+  EXPECT_NE(r.out.find("knitsim 0."), std::string::npos) << r.out;
+  for (const char* cmd : {"points", "curve", "path"}) {
+    r = knitsim(std::string(cmd) + " --help");
+    EXPECT_EQ(r.exitCode, 0) << cmd;
+    EXPECT_NE(r.out.find("--loop-width"), std::string::npos) << cmd;
+    EXPECT_NE(r.out.find("--spec"), std::string::npos) << cmd;
+  }
+}
+
+struct BadInput {
+  std::string args;
+  std::string mustMention;  // the field the one-line message names
+};
+
+// Each bad input: exit 2, nothing on stdout, one line on stderr that names the field.
+TEST(Cli, BadInputGetsOneClearLine) {
+  TempDir dir;
+  const std::string truncated = dir.file("truncated.json", R"({"loop_width": 0.)").string();
+  const std::string notObject = dir.file("array.json", "[1, 2, 3]").string();
+  const std::string notJson = dir.file("text.json", "loop_width: 1").string();
+  const std::string typo = dir.file("typo.json", R"({"loop_widht": 1})").string();
+  const std::string wrongType = dir.file("type.json", R"({"wales": "ten"})").string();
+  const std::string empty = dir.file("empty.json", "").string();
+  const std::vector<BadInput> cases = {
+      {"points -W 0", "loop_width"},
+      {"points -W -1", "loop_width"},
+      {"points -H nan", "loop_height"},
+      {"points -d inf", "yarn_diameter"},
+      {"points -T abc", "thickness"},
+      {"points -C ''", "course_spacing"},
+      {"curve -m 0", "courses"},
+      {"curve -m 2.5", "courses"},
+      {"curve -n -4", "wales"},
+      {"curve -n 100001", "wales"},
+      {"path -m 100000 -n 100000", "courses"},
+      {"points --origin 1,2", "origin"},
+      {"points --origin 1,2,x", "origin"},
+      {"points --frobnicate", "--frobnicate"},
+      {"points --colors red", "colors"},
+      {"path --samples-per-loop 0", "--samples-per-loop"},
+      {"curve --format xml", "--format"},
+      {"points --spec '" + (dir.path() / "missing.json").string() + "'", "missing.json"},
+      {"points --spec '" + dir.path().string() + "'", "directory"},
+      {"points --spec '" + truncated + "'", "not valid JSON"},
+      {"points --spec '" + notObject + "'", "JSON object"},
+      {"points --spec '" + notJson + "'", "not valid JSON"},
+      {"points --spec '" + empty + "'", "not valid JSON"},
+      {"points --spec '" + typo + "'", "loop_widht"},
+      {"points --spec '" + wrongType + "'", "wales"},
+      {"", "subcommand"},
+      {"knit", "knit"},
+  };
+  for (const BadInput& c : cases) {
+    const auto r = knitsim(c.args);
+    EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << describe(r);
+    EXPECT_TRUE(r.out.empty()) << c.args << "\n" << describe(r);
+    EXPECT_EQ(lines(r.err).size(), 1u) << c.args << "\n" << describe(r);
+    EXPECT_NE(r.err.find(c.mustMention), std::string::npos) << c.args << "\n" << describe(r);
+    EXPECT_EQ(r.err.find("terminate"), std::string::npos) << c.args;
+  }
+}
+
+TEST(Cli, SpecKeyTypoSuggestsTheKey) {
+  TempDir dir;
+  const auto r = knitsim("points --spec '" + dir.file("t.json", R"({"thicknes": 1})").string() + "'");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("did you mean 'thickness'"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace knitsim
