@@ -11,11 +11,11 @@
 namespace knitsim {
 
 //! The paper's loop parameters, in millimetres. The defaults describe a dry-relaxed single jersey
-//! of 30 tex (Ne 20) cotton; docs/model.md derives them.
+//! of 20 tex (Ne 30) cotton at 2.8 mm stitch length; docs/model.md derives them.
 struct LoopParameters {
   double loopWidth = 0.74;      //!< W: wale spacing, loop start to next loop start along x
   double loopHeight = 0.90;     //!< H: sinker base (y = 0) to needle-loop head (y = H)
-  double yarnDiameter = 0.196;  //!< d: diameter of the circular cross-section
+  double yarnDiameter = 0.160;  //!< d: diameter of the circular cross-section
   double courseSpacing = 0.56;  //!< C: y offset between consecutive courses (C < H: they overlap)
   double thickness = 0.26;      //!< T: amplitude of the centreline's z excursion
 
