@@ -1,0 +1,173 @@
+#pragma once
+// Yarn surfaces: a cross-section swept along the centreline on rotation-minimising frames (the
+// paper's conclusion), or the paper's chain of spheres at the interpolation points
+// (auxSolidSphere). One loop's frames repeat exactly from loop to loop, so every loop's surface is
+// loop (0, 0)'s moved by its offset: a course tube is one loop's rings translated, never re-swept.
+// docs/geometry.md derives the frames, the sections and the curvature limit.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "knitsim/fabric.hpp"
+#include "knitsim/loop_model.hpp"
+#include "knitsim/mesh.hpp"
+#include "knitsim/types.hpp"
+
+namespace knitsim {
+
+// --- Cross-sections -----------------------------------------------------------------------------
+
+//! The paper's circle and the three flattened sections it names.
+enum class CrossSectionShape { Circle, Ellipse, Racetrack, Lenticular };
+
+inline constexpr double kMaxAspect = 10.0;
+
+//! "circle", "ellipse", "racetrack", "lenticular" <-> shape. Parsing throws
+//! InvalidParameterError("cross_section", ...) for any other text.
+[[nodiscard]] CrossSectionShape parseCrossSectionShape(std::string_view text);
+[[nodiscard]] std::string_view toString(CrossSectionShape shape);
+
+//! A yarn's cross-section in the plane normal to the centreline. Coordinates are (x, y) in the
+//! section frame: x along the frame's normal N, which lies in the fabric plane, and y along its
+//! binormal B, the frame axis closest to the fabric normal z (see loopFrames). So x is the width
+//! and y the height (through the thickness).
+//!
+//! How the nominal diameter d enters: every shape has the area of the circle of diameter d,
+//! π d²/4 (the same yarn, flattened), and aspect = width / height. With aspect 1 every shape is
+//! that circle. Ellipse: semi-axes a = (d/2)·sqrt(aspect), b = (d/2)/sqrt(aspect). Racetrack: a
+//! rectangle of width w - h and height h with semicircles of diameter h on its short sides.
+//! Lenticular: two equal circular arcs meeting in points at (±w/2, 0), apexes at (0, ±h/2).
+struct CrossSection {
+  CrossSectionShape shape = CrossSectionShape::Circle;
+  double aspect = 1.0;  //!< width (in the fabric plane) / height (through the thickness); >= 1
+
+  //! `sides` points, counter-clockwise, the first at (+w/2, 0) (the width end on +N). Circle and
+  //! ellipse are sampled at equal angles of their parametrisation, racetrack and lenticular at
+  //! equal arc length; for even `sides` the outline is symmetric about both axes and a lenticular
+  //! outline has both points on it. Throws InvalidParameterError("sides", ...) for sides < 3 and
+  //! ("yarn_diameter", ...) unless diameter is finite and > 0; validates the section.
+  [[nodiscard]] std::vector<Vec2> outline(int sides, double diameter) const;
+
+  //! Unit outward normals of outline(sides, diameter), one per point (exact for circle and ellipse;
+  //! at a lenticular point, the bisector).
+  [[nodiscard]] std::vector<Vec2> outlineNormals(int sides, double diameter) const;
+
+  //! Width (along x) and height (along y) of the exact shape for diameter d.
+  [[nodiscard]] Vec2 extent(double diameter) const;
+  //! Area of the exact shape: π d²/4 for every shape and aspect.
+  [[nodiscard]] double area(double diameter) const;
+
+  //! Throws InvalidParameterError("cross_section", ...) for an unknown shape and ("aspect", ...)
+  //! unless aspect is finite and in [1, kMaxAspect].
+  void validate() const;
+};
+
+// --- Sweep options ------------------------------------------------------------------------------
+
+//! Tube: the section swept along the centreline. Spheres: the paper's auxSolidSphere chain, a UV
+//! sphere of diameter d at each interpolation point (the cross-section is ignored).
+enum class YarnStyle { Tube, Spheres };
+
+//! "tube", "spheres" <-> style. Parsing throws InvalidParameterError("style", ...).
+[[nodiscard]] YarnStyle parseYarnStyle(std::string_view text);
+[[nodiscard]] std::string_view toString(YarnStyle style);
+
+inline constexpr int kMinSweepSamplesPerLoop = 4;
+inline constexpr int kMaxSweepSamplesPerLoop = 4096;
+inline constexpr int kMinSides = 3;
+inline constexpr int kMaxSides = 1024;
+
+struct SweepOptions {
+  int samplesPerLoop = 64;  //!< rings (or spheres) per loop, at equal steps of the curve parameter
+  int sides = 16;           //!< points around a ring; a sphere has sides meridians, sides/2 bands
+  CrossSection section;
+  YarnStyle style = YarnStyle::Tube;
+
+  //! Throws InvalidParameterError("samples_per_loop", ...) or ("sides", ...) out of
+  //! [kMinSweepSamplesPerLoop, kMaxSweepSamplesPerLoop] and [kMinSides, kMaxSides], then
+  //! validates the section.
+  void validate() const;
+};
+
+// --- Frames -------------------------------------------------------------------------------------
+
+//! An orthonormal, right-handed frame on the centreline: binormal = tangent × normal.
+struct Frame {
+  Vec3 point;
+  Vec3 tangent;
+  Vec3 normal;
+  Vec3 binormal;
+};
+
+//! Rotation-minimising frames by double reflection (Wang, Jüttler, Zheng, Liu 2008) along
+//! sampled points with unit tangents: each step reflects the frame in the bisector plane of the
+//! chord, then in the plane that takes the reflected tangent onto the next tangent. No twist about
+//! the tangent and no flips where the curvature vanishes (unlike Frenet frames). `firstNormal` is
+//! projected onto the plane normal to the first tangent. Throws InvalidInputError when the spans
+//! differ in size, are empty, or firstNormal is (nearly) parallel to the first tangent.
+[[nodiscard]] std::vector<Frame> rotationMinimizingFrames(std::span<const Vec3> points,
+                                                          std::span<const Vec3> tangents,
+                                                          const Vec3& firstNormal);
+
+//! Frames of one loop period at u = k / samplesPerLoop, k = 0..samplesPerLoop (samplesPerLoop + 1
+//! of them). The first normal is z × tangent normalised, so the first binormal is the fabric
+//! normal z projected onto the normal plane: the normal lies in the fabric plane. Then the RMF,
+//! plus a twist about the tangent growing linearly in u that cancels the RMF's closing angle, so
+//! that frame(1) equals frame(0) exactly (its point moved by W): every loop's frames repeat loop to
+//! loop. Throws InvalidParameterError("samples_per_loop", ...) out of range.
+[[nodiscard]] std::vector<Frame> loopFrames(const LoopCenterline& centerline, int samplesPerLoop);
+
+//! The angle (radians, about the tangent) by which the plain RMF of one loop fails to close:
+//! loopFrames spreads minus this over the loop. A measure of how far any periodic frame must
+//! depart from rotation minimising.
+[[nodiscard]] double loopClosingAngle(const LoopCenterline& centerline, int samplesPerLoop);
+
+//! The smallest radius of curvature |C'|³ / |C' × C''| of one loop, over `samples` equal steps of
+//! u. A tube of radius r > this self-intersects locally on the inside of that bend: its sections
+//! overlap there and the mesh folds over itself (it stays closed and consistently oriented, but its
+//! volume is no longer π r² L). Throws InvalidParameterError("samples_per_loop", ...) if
+//! samples < 1.
+[[nodiscard]] double minRadiusOfCurvature(const LoopCenterline& centerline, int samples);
+
+// --- Meshes -------------------------------------------------------------------------------------
+
+//! One loop, loop (0, 0) with P0 at (0, 0, 0), for instanced drawing: add spec().origin +
+//! loopOffset(i, j) per instance. Tube style: samplesPerLoop + 1 rings of sides + 1 vertices (the
+//! first and last of a ring share a position, for the v seam), open ends; its last ring coincides
+//! with the first ring of the next loop, i.e. equals its first ring moved by (W, 0, 0). Spheres
+//! style: samplesPerLoop spheres, at u = 0 .. (S-1)/S, so instances tile without doubles.
+//! Validates the options and diameter (InvalidParameterError("yarn_diameter", ...)).
+[[nodiscard]] TriangleMesh sweepLoop(const Fabric& fabric, double diameter,
+                                     const SweepOptions& options);
+
+//! A whole course in fabric coordinates (origin + offsets), with its yarn's diameter. Tube style:
+//! one closed tube, n·S + 1 rings built by translating loop 0's rings, flat caps at both fabric
+//! edges (a fan around a centre vertex, cap vertices with their own normals ±tangent). Closed and
+//! outward once vertices with equal positions are merged (weldedIndices). Spheres style: n·S + 1
+//! spheres, both ends included. Throws InvalidInputError if the mesh would need more than 2³²
+//! vertices.
+[[nodiscard]] TriangleMesh sweepCourse(const Fabric& fabric, int course, const SweepOptions& options);
+
+struct CourseMesh {
+  int course;
+  std::uint16_t yarn;  //!< index into Fabric::yarns()
+  TriangleMesh mesh;
+};
+
+//! Every course, in course order; courses are swept in parallel on the available cores.
+[[nodiscard]] std::vector<CourseMesh> sweepFabric(const Fabric& fabric, const SweepOptions& options);
+
+// --- Mesh checks (used by tests and exporters) --------------------------------------------------
+
+//! The mesh's indices with every vertex replaced by the first vertex of exactly equal position:
+//! the topology that "closed" and "watertight" refer to, ignoring seams in normals and UVs.
+[[nodiscard]] std::vector<std::uint32_t> weldedIndices(const TriangleMesh& mesh);
+
+//! Signed enclosed volume by the divergence theorem, Σ p0 · (p1 × p2) / 6 over the triangles, in
+//! double precision: positive for a closed mesh whose triangles are counter-clockwise from outside.
+[[nodiscard]] double signedVolume(const TriangleMesh& mesh);
+
+}  // namespace knitsim
