@@ -6,12 +6,14 @@ add_library(knitsim_core
   src/fabric.cpp
   src/spec.cpp
   src/io.cpp
+  src/sweep.cpp
 )
 add_library(knitsim::core ALIAS knitsim_core)
+find_package(Threads REQUIRED)  # sweepFabric sweeps courses in parallel
 target_include_directories(knitsim_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_compile_features(knitsim_core PUBLIC cxx_std_20)
 # Eigen types appear in public headers; nlohmann's forward declarations do too.
 target_link_libraries(knitsim_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE knitsim::warnings)
+  PRIVATE knitsim::warnings Threads::Threads)

@@ -12,6 +12,11 @@ add_executable(knitsim_core_tests
 target_link_libraries(knitsim_core_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
 gtest_discover_tests(knitsim_core_tests DISCOVERY_TIMEOUT 60)
 
+# Yarn surfaces: cross-sections, rotation-minimising frames, tube and sphere-chain sweeps.
+add_executable(knitsim_sweep_tests test_sweep.cpp)
+target_link_libraries(knitsim_sweep_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+gtest_discover_tests(knitsim_sweep_tests DISCOVERY_TIMEOUT 60)
+
 # The CLI run as a process: outputs, exit codes and messages.
 add_executable(knitsim_cli_tests test_cli.cpp)
 target_link_libraries(knitsim_cli_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)

@@ -31,9 +31,9 @@ inline constexpr double kMaxAspect = 10.0;
 [[nodiscard]] std::string_view toString(CrossSectionShape shape);
 
 //! A yarn's cross-section in the plane normal to the centreline. Coordinates are (x, y) in the
-//! section frame: x along the frame's normal N, which lies in the fabric plane, and y along its
-//! binormal B, the frame axis closest to the fabric normal z (see loopFrames). So x is the width
-//! and y the height (through the thickness).
+//! section frame: x is the width, along the normal-plane direction that lies in the fabric plane
+//! (z × tangent), and y the height, along the fabric normal z projected onto the normal plane
+//! (see SectionAlignment). At u = 0 these are loopFrames' normal N and binormal B.
 //!
 //! How the nominal diameter d enters: every shape has the area of the circle of diameter d,
 //! π d²/4 (the same yarn, flattened), and aspect = width / height. With aspect 1 every shape is
@@ -44,7 +44,7 @@ struct CrossSection {
   CrossSectionShape shape = CrossSectionShape::Circle;
   double aspect = 1.0;  //!< width (in the fabric plane) / height (through the thickness); >= 1
 
-  //! `sides` points, counter-clockwise, the first at (+w/2, 0) (the width end on +N). Circle and
+  //! `sides` points, counter-clockwise, the first at (+w/2, 0) (the width end on +x). Circle and
   //! ellipse are sampled at equal angles of their parametrisation, racetrack and lenticular at
   //! equal arc length; for even `sides` the outline is symmetric about both axes and a lenticular
   //! outline has both points on it. Throws InvalidParameterError("sides", ...) for sides < 3 and
@@ -75,6 +75,13 @@ enum class YarnStyle { Tube, Spheres };
 [[nodiscard]] YarnStyle parseYarnStyle(std::string_view text);
 [[nodiscard]] std::string_view toString(YarnStyle style);
 
+//! How a flattened section turns about the tangent. FabricPlane: its width stays in the fabric
+//! plane, height along z projected onto the normal plane (a plain RMF would not do this: over one
+//! default loop its binormal strays up to about 100° from that direction, and it closes by
+//! symmetry). RotationMinimizing: the section rides on loopFrames unturned. A circle always rides
+//! on loopFrames, so its vertex lines do not twist.
+enum class SectionAlignment { FabricPlane, RotationMinimizing };
+
 inline constexpr int kMinSweepSamplesPerLoop = 4;
 inline constexpr int kMaxSweepSamplesPerLoop = 4096;
 inline constexpr int kMinSides = 3;
@@ -85,6 +92,7 @@ struct SweepOptions {
   int sides = 16;           //!< points around a ring; a sphere has sides meridians, sides/2 bands
   CrossSection section;
   YarnStyle style = YarnStyle::Tube;
+  SectionAlignment alignment = SectionAlignment::FabricPlane;
 
   //! Throws InvalidParameterError("samples_per_loop", ...) or ("sides", ...) out of
   //! [kMinSweepSamplesPerLoop, kMaxSweepSamplesPerLoop] and [kMinSides, kMaxSides], then
