@@ -13,8 +13,11 @@ target_link_libraries(knitsim_core_tests PRIVATE knitsim::core GTest::gtest_main
 gtest_discover_tests(knitsim_core_tests DISCOVERY_TIMEOUT 60)
 
 # Yarn surfaces: cross-sections, rotation-minimising frames, tube and sphere-chain sweeps.
-add_executable(knitsim_sweep_tests test_sweep.cpp)
-target_link_libraries(knitsim_sweep_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+add_executable(knitsim_sweep_tests test_sweep.cpp test_sweep_cli.cpp
+  ${PROJECT_SOURCE_DIR}/apps/knitsim/sweep_options.cpp)
+target_include_directories(knitsim_sweep_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps/knitsim)
+target_link_libraries(knitsim_sweep_tests PRIVATE
+  knitsim::core CLI11::CLI11 GTest::gtest_main knitsim::warnings)
 gtest_discover_tests(knitsim_sweep_tests DISCOVERY_TIMEOUT 60)
 
 # The CLI run as a process: outputs, exit codes and messages.
