@@ -7,6 +7,11 @@ add_library(knitsim_core
   src/spec.cpp
   src/io.cpp
   src/sweep.cpp
+  src/io/export.cpp
+  src/io/write_ply.cpp
+  src/io/write_stl.cpp
+  src/io/write_obj.cpp
+  src/io/write_gltf.cpp
 )
 add_library(knitsim::core ALIAS knitsim_core)
 find_package(Threads REQUIRED)  # sweepFabric sweeps courses in parallel

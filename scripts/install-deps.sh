@@ -27,3 +27,11 @@ if ((${#missing[@]})); then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
+
+# The Khronos glTF-Validator for the export tests, pinned by tools/gltf-validator/package-lock.json
+# into that folder (not installed globally).
+validator="$(cd "$(dirname "$0")/.." && pwd)/tools/gltf-validator"
+if [ ! -d "$validator/node_modules/gltf-validator" ]; then
+  echo "install-deps: installing the glTF-Validator into $validator" >&2
+  npm ci --prefix "$validator" --no-audit --no-fund --loglevel=error
+fi

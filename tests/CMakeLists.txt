@@ -27,3 +27,14 @@ target_compile_definitions(knitsim_cli_tests PRIVATE
   KNITSIM_EXE="$<TARGET_FILE:knitsim>")
 add_dependencies(knitsim_cli_tests knitsim)
 gtest_discover_tests(knitsim_cli_tests DISCOVERY_TIMEOUT 60)
+
+# Mesh export: golden bytes, assimp read-back, the glTF-Validator (node, tools/gltf-validator) and
+# the export command.
+find_package(assimp REQUIRED)
+add_executable(knitsim_export_tests test_export.cpp)
+target_link_libraries(knitsim_export_tests PRIVATE
+  knitsim::core assimp::assimp GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_export_tests PRIVATE
+  KNITSIM_EXE="$<TARGET_FILE:knitsim>" KNITSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(knitsim_export_tests knitsim)
+gtest_discover_tests(knitsim_export_tests DISCOVERY_TIMEOUT 60)

@@ -3,4 +3,6 @@ add_executable(knitsim main.cpp fabric_options.cpp commands.cpp)
 target_link_libraries(knitsim PRIVATE knitsim::core CLI11::CLI11 knitsim::warnings)
 # --samples-per-loop, --sides, --cross-section, --aspect, --style for sweeping subcommands.
 target_sources(knitsim PRIVATE sweep_options.cpp)
+# export: mesh files (.glb .gltf .ply .obj .stl).
+target_sources(knitsim PRIVATE command_export.cpp)
 target_compile_definitions(knitsim PRIVATE KNITSIM_VERSION="${PROJECT_VERSION}")

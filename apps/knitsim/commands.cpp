@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "command_export.hpp"
 #include "fabric_options.hpp"
 #include "knitsim/io.hpp"
 
@@ -75,6 +76,7 @@ void addCommands(CLI::App& app, Action& action) {
       };
     });
   }
+  addExportCommand(app, action);
 }
 
 }  // namespace knitsim::cli

@@ -1,0 +1,108 @@
+#pragma once
+// Mesh export: the swept yarn tubes of a fabric written as glTF 2.0 (.glb, .gltf), PLY, OBJ + MTL
+// and STL. One writer per format, each on an std::ostream so tests can compare bytes without
+// files; writeMeshFile() and exportFabric() pick the format from the extension and write through
+// AtomicFileWriter, so a failed export leaves nothing behind.
+//
+// Units: the model works in millimetres and PLY, OBJ and STL are written in millimetres. glTF is
+// defined in metres, so the glTF writers scale positions by kGltfMetresPerMillimetre.
+//
+// Colours: materials hold sRGB colours, as Fabric's yarns do. glTF's baseColorFactor and MTL's Kd
+// are written in linear space (what glTF requires and what Blender reads and writes as Kd); PLY's
+// vertex colours are 8-bit sRGB, as image bytes are.
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "knitsim/fabric.hpp"
+#include "knitsim/mesh.hpp"
+#include "knitsim/sweep.hpp"
+
+namespace knitsim {
+
+//! The mesh file formats knitsim writes.
+enum class MeshFormat { Glb, Gltf, Ply, Obj, Stl };
+
+//! The format named by a path's extension (case-insensitive: .glb .gltf .ply .obj .stl).
+//! Throws InvalidParameterError("output", ...) listing the allowed extensions otherwise.
+[[nodiscard]] MeshFormat meshFormatFromPath(const std::filesystem::path& path);
+//! ".glb", ".gltf", ".ply", ".obj" or ".stl".
+[[nodiscard]] std::string_view meshFormatExtension(MeshFormat format);
+
+inline constexpr double kGltfMetresPerMillimetre = 0.001;
+
+//! A named surface colour. `color` is sRGB, components in [0, 1].
+struct MeshMaterial {
+  std::string name;
+  Rgb color;
+};
+
+//! One mesh of a scene (for a fabric: one course's yarn tube) and the material it is drawn with.
+struct SceneMesh {
+  std::string name;
+  TriangleMesh mesh;
+  std::uint32_t material = 0;  //!< index into MeshScene::materials
+};
+
+//! What the writers take: meshes in millimetres, each with one material.
+struct MeshScene {
+  std::vector<MeshMaterial> materials;
+  std::vector<SceneMesh> meshes;
+
+  //! Throws InvalidInputError when a mesh's normals or uvs are not one per position, its index
+  //! count is not a multiple of three, an index or a material index is out of range, a position
+  //! is not finite or a normal is not finite and non-zero, or a name is empty or holds white
+  //! space (OBJ and MTL names cannot).
+  void validate() const;
+  [[nodiscard]] std::size_t vertexCount() const noexcept;
+  [[nodiscard]] std::size_t triangleCount() const noexcept;
+};
+
+//! The writers validate the scene first (MeshScene::validate) and renormalise normals in single
+//! precision. Meshes without triangles are left out. They throw IoError when the stream fails.
+
+//! PLY, binary little-endian: vertex x y z nx ny nz (float) red green blue (uchar, sRGB of the
+//! mesh's material), face `list uchar uint vertex_indices`. All meshes in one vertex list.
+void writePly(std::ostream& out, const MeshScene& scene);
+
+//! Binary STL: an 80-byte header, the triangle count (uint32) and per triangle the facet normal,
+//! its three corners (float) and a zero attribute word. Materials are not written.
+//! Throws InvalidInputError when the scene has 2^32 triangles or more.
+void writeStl(std::ostream& out, const MeshScene& scene);
+
+//! Wavefront OBJ: v, vt, vn per vertex, `o` and `usemtl` per mesh, faces v/vt/vn. The file refers
+//! to its materials as `mtllib mtlFileName` (a file name in the same folder).
+void writeObj(std::ostream& out, const MeshScene& scene, const std::string& mtlFileName);
+//! The MTL library for writeObj: one matte material per MeshMaterial, Kd in linear space.
+void writeMtl(std::ostream& out, const MeshScene& scene);
+
+//! glTF 2.0 binary (.glb): a JSON chunk padded with spaces and a BIN chunk padded with zeros. One
+//! node and mesh per SceneMesh; POSITION (with min/max, in metres), NORMAL, TEXCOORD_0 (v flipped
+//! to glTF's top-left origin) and uint32 indices; one material per MeshMaterial with its
+//! baseColorFactor in linear space; asset.generator "knitsim". Throws InvalidInputError when the
+//! result would pass glTF's 4 GiB limit.
+void writeGlb(std::ostream& out, const MeshScene& scene);
+//! glTF 2.0 JSON (.gltf), one self-contained file: the buffer is a base64 data URI.
+void writeGltf(std::ostream& out, const MeshScene& scene);
+
+//! Writes `scene` to `path` in the format of its extension (meshFormatFromPath), atomically. OBJ
+//! also writes `<stem>.mtl` beside it, atomically too; both are complete before either is moved
+//! into place. Throws InvalidParameterError("output", ...) for an unknown extension and IoError
+//! when the folder does not exist or writing fails; a failure leaves no file behind.
+void writeMeshFile(const std::filesystem::path& path, const MeshScene& scene);
+
+//! The scene of a swept fabric: one mesh per course named "course_<i>", and one material per
+//! distinct yarn colour, named "yarn_<rrggbb>", in order of first use.
+[[nodiscard]] MeshScene fabricScene(const Fabric& fabric, std::vector<CourseMesh> courses);
+
+//! Sweeps the fabric (sweepFabric) and writes it with writeMeshFile. The extension and the folder
+//! are checked before the sweep, so a bad path fails at once. Throws what sweepFabric and
+//! writeMeshFile throw.
+void exportFabric(const Fabric& fabric, const SweepOptions& options,
+                  const std::filesystem::path& path);
+
+}  // namespace knitsim
