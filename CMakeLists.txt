@@ -25,6 +25,7 @@ find_package(nlohmann_json 3.10 REQUIRED)     # spec files and JSON output
 find_package(CLI11 REQUIRED)                  # subcommand CLI with per-option help
 
 add_subdirectory(core)
+add_subdirectory(render)
 add_subdirectory(apps)
 
 if(KNITSIM_BUILD_TESTS)

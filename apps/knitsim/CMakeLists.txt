@@ -6,3 +6,6 @@ target_sources(knitsim PRIVATE sweep_options.cpp)
 # export: mesh files (.glb .gltf .ply .obj .stl).
 target_sources(knitsim PRIVATE command_export.cpp)
 target_compile_definitions(knitsim PRIVATE KNITSIM_VERSION="${PROJECT_VERSION}")
+# render: the headless OpenGL picture (knitsim::render).
+target_sources(knitsim PRIVATE command_render.cpp)
+target_link_libraries(knitsim PRIVATE knitsim::render)

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "command_export.hpp"
+#include "command_render.hpp"
 #include "fabric_options.hpp"
 #include "knitsim/io.hpp"
 
@@ -77,6 +78,7 @@ void addCommands(CLI::App& app, Action& action) {
     });
   }
   addExportCommand(app, action);
+  addRenderCommand(app, action);
 }
 
 }  // namespace knitsim::cli

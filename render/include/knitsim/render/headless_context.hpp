@@ -1,0 +1,31 @@
+#pragma once
+// An OpenGL 3.3 core context with no window and no X display, made current on construction.
+// Tried in order: Mesa's surfaceless platform (llvmpipe on a CPU-only machine, or a Mesa GPU
+// driver), each EGL device (the NVIDIA driver), and the default display.
+
+#include <string>
+
+#include "knitsim/render/render_error.hpp"
+
+namespace knitsim::render {
+
+class HeadlessContext {
+ public:
+  //! Creates the context and makes it current on this thread. Throws RenderError naming what was
+  //! tried when no platform gives an OpenGL 3.3 core context.
+  HeadlessContext();
+  HeadlessContext(const HeadlessContext&) = delete;
+  HeadlessContext& operator=(const HeadlessContext&) = delete;
+  ~HeadlessContext();
+
+  //! "EGL platform surfaceless, OpenGL 4.5 (Core Profile) Mesa 22.3.6, llvmpipe (LLVM 15.0.6)".
+  [[nodiscard]] const std::string& description() const noexcept { return description_; }
+
+ private:
+  void* display_ = nullptr;  // EGLDisplay, kept opaque so that EGL stays out of this header
+  void* context_ = nullptr;  // EGLContext
+  void* surface_ = nullptr;  // EGLSurface: a 1×1 pbuffer where surfaceless contexts are missing
+  std::string description_;
+};
+
+}  // namespace knitsim::render

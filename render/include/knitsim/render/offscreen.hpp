@@ -1,0 +1,44 @@
+#pragma once
+// One call from a fabric to pixels: headless context, scene, camera, image.
+
+#include "knitsim/fabric.hpp"
+#include "knitsim/render/camera.hpp"
+#include "knitsim/render/headless_context.hpp"
+#include "knitsim/render/renderer.hpp"
+#include "knitsim/render/scene.hpp"
+
+namespace knitsim::render {
+
+struct RenderOptions {
+  SceneOptions scene;
+  CameraOptions camera;
+  ImageOptions image;
+};
+
+//! An image and the camera that took it, so points of the model can be found in it.
+struct Rendering {
+  Image image;
+  Camera camera;
+  DrawStatistics statistics;
+};
+
+//! A headless context and a renderer kept for several renders (tests, sweeps of settings).
+class OffscreenRenderer {
+ public:
+  //! Throws RenderError when no OpenGL can be had.
+  OffscreenRenderer();
+  //! Validates the options, builds the scene, frames it and renders.
+  [[nodiscard]] Rendering render(const Fabric& fabric, const RenderOptions& options);
+  [[nodiscard]] const std::string& contextDescription() const noexcept {
+    return context_.description();
+  }
+
+ private:
+  HeadlessContext context_;  // declared first: made current before, destroyed after, the renderer
+  Renderer renderer_;
+};
+
+//! The one-shot form: a context for this image only.
+[[nodiscard]] Rendering renderToImage(const Fabric& fabric, const RenderOptions& options);
+
+}  // namespace knitsim::render

@@ -1,0 +1,405 @@
+#include "knitsim/render/renderer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <string>
+
+#include "gl_program.hpp"
+
+namespace knitsim::render {
+
+namespace {
+
+using detail::Program;
+
+// Interleaved layouts of the vertex buffers.
+struct MeshVertex {
+  float position[3];
+  float normal[3];
+  float occlusion;
+};
+struct InstanceData {
+  float offset[3];
+  float color[3];
+  std::uint32_t course;
+};
+static_assert(sizeof(InstanceData) == 28 && sizeof(MeshVertex) == 28);
+using LineVertexData = InstanceData;  // position, colour, course: the same three fields
+
+// What one share of the scene has on the GPU.
+struct GpuMesh {
+  GLuint vao = 0;
+  GLuint vertices = 0;
+  GLuint indices = 0;
+  GLuint instances = 0;
+  GLsizei indexCount = 0;
+  GLsizei instanceCount = 0;
+};
+struct GpuLines {
+  GLuint vao = 0;
+  GLuint vertices = 0;
+  std::vector<GLint> first;
+  std::vector<GLsizei> count;
+  double width = 0.0;
+};
+struct GpuMarkers {
+  GLuint vao = 0;
+  GLuint vertices = 0;
+  GLsizei count = 0;
+  Rgb color;
+  double radius = 0.0;
+};
+
+const void* byteOffset(size_t offset) { return reinterpret_cast<const void*>(offset); }
+
+void floatAttribute(GLuint location, GLint size, GLsizei stride, size_t offset, GLuint divisor) {
+  glEnableVertexAttribArray(location);
+  glVertexAttribPointer(location, size, GL_FLOAT, GL_FALSE, stride, byteOffset(offset));
+  glVertexAttribDivisor(location, divisor);
+}
+
+void uintAttribute(GLuint location, GLsizei stride, size_t offset, GLuint divisor) {
+  glEnableVertexAttribArray(location);
+  glVertexAttribIPointer(location, 1, GL_UNSIGNED_INT, stride, byteOffset(offset));
+  glVertexAttribDivisor(location, divisor);
+}
+
+template <class T>
+GLuint uploadBuffer(GLenum target, const std::vector<T>& data) {
+  GLuint buffer = 0;
+  glGenBuffers(1, &buffer);
+  glBindBuffer(target, buffer);
+  glBufferData(target, static_cast<GLsizeiptr>(data.size() * sizeof(T)), data.data(), GL_STATIC_DRAW);
+  return buffer;
+}
+
+void setMatrix(GLint location, const Eigen::Matrix4d& m) {
+  const Eigen::Matrix4f f = m.cast<float>();  // column-major, as GL wants
+  glUniformMatrix4fv(location, 1, GL_FALSE, f.data());
+}
+
+// Framebuffer objects of one size, deleted together.
+struct Framebuffer {
+  GLuint fbo = 0;
+  std::vector<GLuint> renderbuffers;
+
+  Framebuffer() { glGenFramebuffers(1, &fbo); }
+  Framebuffer(const Framebuffer&) = delete;
+  Framebuffer& operator=(const Framebuffer&) = delete;
+  ~Framebuffer() {
+    glDeleteFramebuffers(1, &fbo);
+    glDeleteRenderbuffers(static_cast<GLsizei>(renderbuffers.size()), renderbuffers.data());
+  }
+  void attach(GLenum attachment, GLenum format, int samples, int width, int height) {
+    GLuint rb = 0;
+    glGenRenderbuffers(1, &rb);
+    renderbuffers.push_back(rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, format, width, height);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachment, GL_RENDERBUFFER, rb);
+  }
+  void check(const char* what) const {
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE)
+      throw RenderError(std::string("the ") + what + " framebuffer is incomplete (status 0x" +
+                        [&] {
+                          char buf[16];
+                          std::snprintf(buf, sizeof buf, "%x", status);
+                          return std::string(buf);
+                        }() + ")");
+  }
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+  Program meshShaded{"yarn", detail::kMeshVertexShader, nullptr, detail::kMeshShadedFragmentShader};
+  Program meshIds{"yarn id", detail::kMeshVertexShader, nullptr, detail::kCourseIdFragmentShader};
+  Program lineShaded{"line", detail::kLineVertexShader, detail::kLineGeometryShader,
+                     detail::kLineFragmentShader};
+  Program lineIds{"line id", detail::kLineVertexShader, detail::kLineGeometryShader,
+                  detail::kCourseIdFragmentShader};
+  Program marker{"marker", detail::kMarkerVertexShader, detail::kMarkerGeometryShader,
+                 detail::kMarkerFragmentShader};
+  std::vector<GpuMesh> meshes;
+  std::vector<GpuLines> lines;
+  std::vector<GpuMarkers> markers;
+  Bounds bounds;
+  DrawStatistics stats;
+  long trianglesPerFrame = 0;
+
+  ~Impl() { clear(); }
+
+  void clear() {
+    for (GpuMesh& m : meshes) {
+      glDeleteVertexArrays(1, &m.vao);
+      const std::array<GLuint, 3> buffers = {m.vertices, m.indices, m.instances};
+      glDeleteBuffers(3, buffers.data());
+    }
+    for (GpuLines& l : lines) {
+      glDeleteVertexArrays(1, &l.vao);
+      glDeleteBuffers(1, &l.vertices);
+    }
+    for (GpuMarkers& m : markers) {
+      glDeleteVertexArrays(1, &m.vao);
+      glDeleteBuffers(1, &m.vertices);
+    }
+    meshes.clear();
+    lines.clear();
+    markers.clear();
+  }
+
+  void drawMeshes(const Program& program, const Camera& camera) {
+    program.use();
+    setMatrix(program.uniform("uView"), camera.viewMatrix());
+    setMatrix(program.uniform("uViewProjection"), camera.viewProjection());
+    glUniform1f(program.uniform("uOcclusionStrength"), 0.85F);
+    for (const GpuMesh& m : meshes) {
+      glBindVertexArray(m.vao);
+      glDrawElementsInstanced(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr, m.instanceCount);
+      ++stats.drawCalls;
+      stats.instances += m.instanceCount;
+      stats.triangles += long{m.indexCount} / 3 * m.instanceCount;
+    }
+  }
+
+  void drawLines(const Program& program, const Camera& camera, int width, int height) {
+    program.use();
+    setMatrix(program.uniform("uViewProjection"), camera.viewProjection());
+    glUniform2f(program.uniform("uViewport"), static_cast<float>(width), static_cast<float>(height));
+    const double scale = height / 720.0;
+    for (const GpuLines& l : lines) {
+      const double pixels = std::clamp(l.width / camera.worldPerPixel(height), 1.0, 3.0 * scale);
+      glUniform1f(program.uniform("uHalfWidth"), static_cast<float>(0.5 * pixels));
+      glBindVertexArray(l.vao);
+      glMultiDrawArrays(GL_LINE_STRIP, l.first.data(), l.count.data(),
+                        static_cast<GLsizei>(l.first.size()));
+      ++stats.drawCalls;
+    }
+  }
+
+  void drawMarkers(const Camera& camera, int width, int height) {
+    marker.use();
+    setMatrix(marker.uniform("uViewProjection"), camera.viewProjection());
+    glUniform2f(marker.uniform("uViewport"), static_cast<float>(width), static_cast<float>(height));
+    const double scale = height / 720.0;
+    for (const GpuMarkers& m : markers) {
+      const double radius = std::clamp(m.radius / camera.worldPerPixel(height), 1.5, 7.0 * scale);
+      glUniform1f(marker.uniform("uRadius"), static_cast<float>(radius));
+      glUniform3f(marker.uniform("uColor"), m.color.r, m.color.g, m.color.b);
+      glBindVertexArray(m.vao);
+      glDrawArrays(GL_POINTS, 0, m.count);
+      ++stats.drawCalls;
+    }
+  }
+};
+
+Renderer::Renderer() {
+  if (epoxy_gl_version() < 33 || !epoxy_is_desktop_gl())
+    throw RenderError("the renderer needs a current desktop OpenGL 3.3 context");
+  impl_ = std::make_unique<Impl>();
+}
+
+Renderer::~Renderer() = default;
+
+const Bounds& Renderer::bounds() const { return impl_->bounds; }
+const DrawStatistics& Renderer::statistics() const noexcept { return impl_->stats; }
+
+void Renderer::setScene(const Scene& scene) {
+  impl_->clear();
+  impl_->bounds = scene.bounds;
+  for (const MeshBatch& batch : scene.meshes) {
+    std::vector<MeshVertex> vertices(batch.mesh.vertexCount());
+    for (size_t k = 0; k < vertices.size(); ++k) {
+      const Vec3f& p = batch.mesh.positions[k];
+      const Vec3f& n = batch.mesh.normals[k];
+      vertices[k] = {{p.x(), p.y(), p.z()},
+                     {n.x(), n.y(), n.z()},
+                     batch.occlusion.empty() ? 0.0F : batch.occlusion[k]};
+    }
+    std::vector<InstanceData> instances;
+    instances.reserve(batch.instances.size());
+    for (const LoopInstance& inst : batch.instances)
+      instances.push_back({{inst.offset.x(), inst.offset.y(), inst.offset.z()},
+                           {inst.color.r, inst.color.g, inst.color.b},
+                           inst.course});
+    GpuMesh m;
+    glGenVertexArrays(1, &m.vao);
+    glBindVertexArray(m.vao);
+    m.vertices = uploadBuffer(GL_ARRAY_BUFFER, vertices);
+    constexpr auto stride = static_cast<GLsizei>(sizeof(MeshVertex));
+    floatAttribute(0, 3, stride, offsetof(MeshVertex, position), 0);
+    floatAttribute(1, 3, stride, offsetof(MeshVertex, normal), 0);
+    floatAttribute(2, 1, stride, offsetof(MeshVertex, occlusion), 0);
+    m.instances = uploadBuffer(GL_ARRAY_BUFFER, instances);
+    constexpr auto istride = static_cast<GLsizei>(sizeof(InstanceData));
+    floatAttribute(3, 3, istride, offsetof(InstanceData, offset), 1);
+    floatAttribute(4, 3, istride, offsetof(InstanceData, color), 1);
+    uintAttribute(5, istride, offsetof(InstanceData, course), 1);
+    m.indices = uploadBuffer(GL_ELEMENT_ARRAY_BUFFER, batch.mesh.indices);
+    m.indexCount = static_cast<GLsizei>(batch.mesh.indices.size());
+    m.instanceCount = static_cast<GLsizei>(instances.size());
+    impl_->meshes.push_back(m);
+  }
+  for (const LineSet& set : scene.lines) {
+    std::vector<LineVertexData> vertices;
+    vertices.reserve(set.vertices.size());
+    for (const auto& v : set.vertices)
+      vertices.push_back({{v.position.x(), v.position.y(), v.position.z()},
+                          {v.color.r, v.color.g, v.color.b},
+                          v.course});
+    GpuLines l;
+    glGenVertexArrays(1, &l.vao);
+    glBindVertexArray(l.vao);
+    l.vertices = uploadBuffer(GL_ARRAY_BUFFER, vertices);
+    constexpr auto stride = static_cast<GLsizei>(sizeof(LineVertexData));
+    floatAttribute(0, 3, stride, offsetof(LineVertexData, offset), 0);
+    floatAttribute(1, 3, stride, offsetof(LineVertexData, color), 0);
+    uintAttribute(2, stride, offsetof(LineVertexData, course), 0);
+    l.first.assign(set.first.begin(), set.first.end());
+    l.count.assign(set.count.begin(), set.count.end());
+    l.width = set.width;
+    impl_->lines.push_back(std::move(l));
+  }
+  for (const MarkerSet& set : scene.markers) {
+    std::vector<float> positions;
+    positions.reserve(3 * set.positions.size());
+    for (const Vec3f& p : set.positions) positions.insert(positions.end(), {p.x(), p.y(), p.z()});
+    GpuMarkers m;
+    glGenVertexArrays(1, &m.vao);
+    glBindVertexArray(m.vao);
+    m.vertices = uploadBuffer(GL_ARRAY_BUFFER, positions);
+    floatAttribute(0, 3, 3 * sizeof(float), 0, 0);
+    m.count = static_cast<GLsizei>(set.positions.size());
+    m.color = set.color;
+    m.radius = set.radius;
+    impl_->markers.push_back(m);
+  }
+  glBindVertexArray(0);
+  impl_->stats.meshesUploaded = static_cast<long>(impl_->meshes.size());
+}
+
+void Renderer::draw(const Camera& camera, int width, int height, const Rgb& background) {
+  Impl& r = *impl_;
+  r.stats.drawCalls = r.stats.instances = r.stats.triangles = 0;
+  glViewport(0, 0, width, height);
+  glClearColor(background.r, background.g, background.b, 1.0F);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);  // open tube ends show their inside
+  glDisable(GL_BLEND);
+  r.drawMeshes(r.meshShaded, camera);
+  r.drawLines(r.lineShaded, camera, width, height);
+  // Data points are drawn over the lines they sit on, and over lines in front of them.
+  glDisable(GL_DEPTH_TEST);
+  r.drawMarkers(camera, width, height);
+  glEnable(GL_DEPTH_TEST);
+}
+
+void Renderer::drawCourseIds(const Camera& camera, int width, int height) {
+  Impl& r = *impl_;
+  glViewport(0, 0, width, height);
+  const std::array<GLuint, 4> zero = {0, 0, 0, 0};
+  glClearBufferuiv(GL_COLOR, 0, zero.data());
+  glClearDepth(1.0);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);
+  r.drawMeshes(r.meshIds, camera);
+  r.drawLines(r.lineIds, camera, width, height);
+}
+
+void ImageOptions::validate() const {
+  const auto side = [](const char* field, int v) {
+    if (v < 1 || v > kMaxImageSide)
+      throw InvalidParameterError(field, "must be a whole number of pixels from 1 to " +
+                                             std::to_string(kMaxImageSide) + ", got " +
+                                             std::to_string(v));
+  };
+  side("width", width);
+  side("height", height);
+  if (samples < 1 || samples > 64)
+    throw InvalidParameterError("samples", "must be from 1 to 64, got " + std::to_string(samples));
+}
+
+Image Renderer::renderImage(const Camera& camera, const ImageOptions& options) {
+  options.validate();
+  GLint maxSize = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &maxSize);
+  if (options.width > maxSize || options.height > maxSize)
+    throw InvalidParameterError(options.width > maxSize ? "width" : "height",
+                                "this OpenGL driver renders at most " + std::to_string(maxSize) +
+                                    " pixels a side");
+  GLint maxSamples = 1;
+  glGetIntegerv(GL_MAX_SAMPLES, &maxSamples);
+  const int samples = std::clamp(options.samples, 1, std::max(1, maxSamples));
+  const int w = options.width;
+  const int h = options.height;
+  GLint previous = 0;
+  glGetIntegerv(GL_FRAMEBUFFER_BINDING, &previous);
+
+  Image image;
+  image.width = w;
+  image.height = h;
+  const size_t pixels = static_cast<size_t>(w) * static_cast<size_t>(h);
+  image.rgba.resize(4 * pixels);
+  std::vector<std::uint8_t> rows(4 * pixels);
+  {
+    // Draw multisampled, resolve into a single-sample buffer, read that back.
+    Framebuffer msaa;
+    msaa.attach(GL_COLOR_ATTACHMENT0, GL_RGBA8, samples, w, h);
+    msaa.attach(GL_DEPTH_ATTACHMENT, GL_DEPTH_COMPONENT24, samples, w, h);
+    msaa.check("multisampled colour");
+    Framebuffer resolved;
+    resolved.attach(GL_COLOR_ATTACHMENT0, GL_RGBA8, 0, w, h);
+    resolved.check("resolve");
+    glBindFramebuffer(GL_FRAMEBUFFER, msaa.fbo);
+    draw(camera, w, h, options.background);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa.fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolved.fbo);
+    glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, resolved.fbo);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+  }
+  // GL's rows run bottom-up, the image's top-down.
+  const size_t stride = 4 * static_cast<size_t>(w);
+  for (int y = 0; y < h; ++y)
+    std::copy_n(rows.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(h - 1 - y) * stride),
+                stride, image.rgba.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(y) * stride));
+
+  if (options.courseIds) {
+    const DrawStatistics shaded = impl_->stats;
+    Framebuffer ids;
+    ids.attach(GL_COLOR_ATTACHMENT0, GL_R32UI, 0, w, h);
+    ids.attach(GL_DEPTH_ATTACHMENT, GL_DEPTH_COMPONENT24, 0, w, h);
+    ids.check("course id");
+    glBindFramebuffer(GL_FRAMEBUFFER, ids.fbo);
+    drawCourseIds(camera, w, h);
+    std::vector<std::uint32_t> idRows(pixels);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_INT, idRows.data());
+    image.courseIds.resize(pixels);
+    const auto row = static_cast<size_t>(w);
+    for (int y = 0; y < h; ++y)
+      std::copy_n(idRows.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(h - 1 - y) * row), row,
+                  image.courseIds.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(y) * row));
+    impl_->stats = shaded;  // report the shaded frame, not the id pass
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(previous));
+  if (const GLenum error = glGetError(); error != GL_NO_ERROR)
+    throw RenderError("OpenGL error 0x" + [&] {
+      char buf[16];
+      std::snprintf(buf, sizeof buf, "%x", error);
+      return std::string(buf);
+    }() + " while rendering a " + std::to_string(w) + "×" + std::to_string(h) + " image");
+  return image;
+}
+
+}  // namespace knitsim::render

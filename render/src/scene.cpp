@@ -1,0 +1,141 @@
+#include "knitsim/render/scene.hpp"
+
+#include <algorithm>
+#include <map>
+
+#include "knitsim/errors.hpp"
+#include "knitsim/render/ambient_occlusion.hpp"
+
+namespace knitsim::render {
+
+namespace {
+
+float luminance(const Rgb& c) { return 0.2126F * c.r + 0.7152F * c.g + 0.0722F * c.b; }
+
+Vec3f toFloat(const Vec3& v) { return v.cast<float>(); }
+
+Bounds meshBounds(const TriangleMesh& mesh) {
+  Bounds b;
+  for (const Vec3f& p : mesh.positions) b.add(p.cast<double>());
+  return b;
+}
+
+// Loop meshes, one per distinct yarn diameter, each with one instance per loop that uses it.
+void addLoopMeshes(Scene& scene, const Fabric& fabric, const SceneOptions& options, int courses,
+                   int wales) {
+  std::map<double, size_t> batchOfDiameter;
+  for (int i = 0; i < courses; ++i) {
+    for (int j = 0; j < wales; ++j) {
+      const Yarn& yarn = fabric.yarns()[fabric.stitch(i, j).yarn];
+      auto [it, added] = batchOfDiameter.try_emplace(yarn.diameter, scene.meshes.size());
+      if (added) {
+        MeshBatch batch;
+        batch.diameter = yarn.diameter;
+        batch.instances.reserve(static_cast<size_t>(courses) * static_cast<size_t>(wales));
+        scene.meshes.push_back(std::move(batch));
+      }
+      const Vec3 offset = fabric.spec().origin + fabric.loopOffset(i, j);
+      scene.meshes[it->second].instances.push_back(
+          {toFloat(offset), yarn.color, static_cast<std::uint32_t>(i)});
+    }
+  }
+  for (MeshBatch& batch : scene.meshes) {
+    batch.mesh = sweepLoop(fabric, batch.diameter, options.sweep);
+    if (options.ambientOcclusion) {
+      OcclusionOptions ao;
+      if (options.view == View::Loop) ao.courseReach = ao.waleReach = 0;  // drawn alone
+      batch.occlusion = bakeLoopOcclusion(fabric, batch.mesh, batch.diameter, ao);
+    }
+    // Bounds: the mesh moved by the smallest and the largest offset.
+    Bounds offsets;
+    for (const LoopInstance& inst : batch.instances) offsets.add(inst.offset.cast<double>());
+    const Bounds mesh = meshBounds(batch.mesh);
+    scene.bounds.add(Bounds{mesh.min + offsets.min, mesh.max + offsets.max});
+  }
+}
+
+void addPath(Scene& scene, const Fabric& fabric, const SceneOptions& options,
+             const Rgb& background) {
+  const double width = fabric.loop().loopWidth;
+  const int samples = std::max(options.sweep.samplesPerLoop, 32);
+  const auto& curve = fabric.centerline().curve;
+  std::vector<Vec3> loop(static_cast<size_t>(samples) + 1);
+  for (int k = 0; k <= samples; ++k) loop[static_cast<size_t>(k)] = curve.point(static_cast<double>(k) / samples);
+  loop.back() = loop.front() + curve.drift();
+
+  LineSet centerlines;
+  centerlines.width = 0.012 * width;
+  MarkerSet dataPoints;
+  dataPoints.color = kDataPointColor;
+  dataPoints.radius = 0.028 * width;
+  LineSet polygons;
+  polygons.width = 0.006 * width;
+  MarkerSet controlPoints;
+  controlPoints.color = kControlPolygonColor;
+  controlPoints.radius = 0.016 * width;
+
+  for (int i = 0; i < fabric.courses(); ++i) {
+    const auto course = static_cast<std::uint32_t>(i);
+    const Rgb color = pathLineColor(fabric.courseYarn(i).color, background);
+    const Vec3 courseShift = fabric.spec().origin + fabric.loopOffset(i, 0);
+    centerlines.first.push_back(static_cast<int>(centerlines.vertices.size()));
+    for (int j = 0; j < fabric.wales(); ++j) {
+      const Vec3 shift = courseShift + fabric.loopOffset(0, j);
+      const int last = (j + 1 == fabric.wales()) ? samples : samples - 1;
+      for (int k = 0; k <= last; ++k)
+        centerlines.vertices.push_back({toFloat(loop[static_cast<size_t>(k)] + shift), color, course});
+    }
+    centerlines.count.push_back(static_cast<int>(centerlines.vertices.size()) - centerlines.first.back());
+    for (const Vec3& p : fabric.courseDataPoints(i)) {
+      dataPoints.positions.push_back(toFloat(p));
+      scene.bounds.add(p);
+    }
+    if (options.controlPolygon) {
+      const NurbsCurve nurbs = fabric.courseCurve(i);
+      polygons.first.push_back(static_cast<int>(polygons.vertices.size()));
+      for (const Vec3& p : nurbs.controlPoints()) {
+        polygons.vertices.push_back({toFloat(p), kControlPolygonColor, course});
+        controlPoints.positions.push_back(toFloat(p));
+        scene.bounds.add(p);
+      }
+      polygons.count.push_back(static_cast<int>(polygons.vertices.size()) - polygons.first.back());
+    }
+  }
+  for (const auto& v : centerlines.vertices) scene.bounds.add(v.position.cast<double>());
+  // Room for the dots at the edges.
+  scene.bounds.min -= Vec3::Constant(dataPoints.radius);
+  scene.bounds.max += Vec3::Constant(dataPoints.radius);
+  if (options.controlPolygon) scene.lines.push_back(std::move(polygons));
+  scene.lines.push_back(std::move(centerlines));
+  if (options.controlPolygon) scene.markers.push_back(std::move(controlPoints));
+  scene.markers.push_back(std::move(dataPoints));
+}
+
+}  // namespace
+
+View parseView(const std::string& text) {
+  if (text == "fabric") return View::Fabric;
+  if (text == "loop") return View::Loop;
+  if (text == "path") return View::Path;
+  throw InvalidParameterError("view", "must be fabric, loop or path, got '" + text + "'");
+}
+
+Rgb pathLineColor(const Rgb& yarn, const Rgb& background) {
+  const float distance = std::abs(yarn.r - background.r) + std::abs(yarn.g - background.g) +
+                         std::abs(yarn.b - background.b);
+  if (distance >= 0.5F) return yarn;
+  return luminance(background) > 0.5F ? Rgb{0.08F, 0.08F, 0.08F} : Rgb{0.95F, 0.95F, 0.95F};
+}
+
+Scene buildScene(const Fabric& fabric, const SceneOptions& options, const Rgb& background) {
+  options.sweep.validate();
+  Scene scene;
+  switch (options.view) {
+    case View::Fabric: addLoopMeshes(scene, fabric, options, fabric.courses(), fabric.wales()); break;
+    case View::Loop: addLoopMeshes(scene, fabric, options, 1, 1); break;
+    case View::Path: addPath(scene, fabric, options, background); break;
+  }
+  return scene;
+}
+
+}  // namespace knitsim::render
