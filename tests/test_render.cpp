@@ -142,6 +142,31 @@ TEST(Scene, OneLoopMeshPerDiameterAndOneInstancePerLoop) {
   EXPECT_EQ(loop.meshes[0].instances.size(), 1u);
 }
 
+// Far away, loops are a few pixels wide and the sweep is coarsened; close up it is as asked; never
+// finer than asked.
+TEST(Scene, LevelOfDetailFollowsThePixelSize) {
+  const SweepOptions asked;
+  const Fabric fabric(stripedSpec(60, 60));
+  CameraOptions front;
+  Bounds box;
+  box.add(Vec3(0, 0, 0));
+  box.add(fabric.loopOffset(60, 60));
+  const Camera far = frameBounds(box, front, 320, 240);
+  const SweepOptions coarse = levelOfDetail(fabric, asked, far.worldPerPixel(240));
+  EXPECT_LT(coarse.samplesPerLoop, asked.samplesPerLoop);
+  EXPECT_LT(coarse.sides, asked.sides);
+  EXPECT_GE(coarse.samplesPerLoop, 16);
+  EXPECT_GE(coarse.sides, 6);
+  EXPECT_NO_THROW(coarse.validate());
+  const SweepOptions close = levelOfDetail(fabric, asked, 1e-4);
+  EXPECT_EQ(close.samplesPerLoop, asked.samplesPerLoop);
+  EXPECT_EQ(close.sides, asked.sides);
+  SweepOptions spheres = asked;
+  spheres.style = YarnStyle::Spheres;
+  EXPECT_EQ(levelOfDetail(fabric, spheres, far.worldPerPixel(240)).samplesPerLoop,
+            asked.samplesPerLoop);  // the paper's spheres stay where they are
+}
+
 TEST(Scene, PathLinesStayVisibleOnTheBackground) {
   const Rgb cotton = kDefaultYarnColor;
   EXPECT_EQ(pathLineColor(cotton, {0.1F, 0.1F, 0.1F}), cotton);

@@ -7,11 +7,8 @@
 
 #include "fabric_options.hpp"
 #include "knitsim/errors.hpp"
-#include "knitsim/render/camera.hpp"
-#include "knitsim/render/headless_context.hpp"
 #include "knitsim/render/image.hpp"
-#include "knitsim/render/renderer.hpp"
-#include "knitsim/render/scene.hpp"
+#include "knitsim/render/offscreen.hpp"
 #include "sweep_options.hpp"
 
 namespace knitsim::cli {
@@ -26,6 +23,7 @@ struct RenderState {
   std::string view = "fabric";
   bool controlPolygon = false;
   bool noOcclusion = false;
+  bool fullDetail = false;
   std::string background = "#1e2228";
   std::string camera = "front";
   double azimuth = 0.0;
@@ -57,30 +55,26 @@ void run(const RenderState& s) {
   scene.sweep = s.sweep.resolve();
   scene.controlPolygon = s.controlPolygon;
   scene.ambientOcclusion = !s.noOcclusion;
+  scene.adaptiveDetail = !s.fullDetail;
   const Fabric fabric(s.fabric.resolve());
 
   const auto start = std::chrono::steady_clock::now();
-  const render::HeadlessContext context;
-  render::Renderer renderer;
+  render::OffscreenRenderer renderer;
   const double tContext = secondsSince(start);
-  const auto sceneStart = std::chrono::steady_clock::now();
-  renderer.setScene(render::buildScene(fabric, scene, image.background));
-  const double tScene = secondsSince(sceneStart);
-  const auto drawStart = std::chrono::steady_clock::now();
-  const render::Camera cam = render::frameBounds(renderer.bounds(), camera, image.width, image.height);
-  const render::Image picture = renderer.renderImage(cam, image);
-  const double tDraw = secondsSince(drawStart);
+  const render::Rendering r = renderer.render(fabric, {scene, camera, image});
   const auto writeStart = std::chrono::steady_clock::now();
-  render::writePng(s.output, picture);
+  render::writePng(s.output, r.image);
   const double tWrite = secondsSince(writeStart);
   if (s.verbose) {
-    const auto& st = renderer.statistics();
-    std::cerr << "knitsim render: " << context.description() << "\n"
-              << "knitsim render: " << image.width << "x" << image.height << ", "
-              << st.meshesUploaded << " loop mesh(es), " << st.instances << " instances, "
-              << st.triangles << " triangles in " << st.drawCalls << " draw call(s)\n"
+    const auto& st = r.statistics;
+    std::cerr << "knitsim render: " << renderer.contextDescription() << "\n"
+              << "knitsim render: " << image.width << "x" << image.height << ", " << image.samples
+              << "x MSAA, sweep " << r.sweep.samplesPerLoop << " rings x " << r.sweep.sides
+              << " sides, " << st.meshesUploaded << " loop mesh(es), " << st.instances
+              << " instances, " << st.triangles << " triangles in " << st.drawCalls
+              << " draw call(s)\n"
               << "knitsim render: context " << tContext << " s, scene (sweep + occlusion + upload) "
-              << tScene << " s, draw + read back " << tDraw << " s, PNG " << tWrite
+              << r.sceneSeconds << " s, draw + read back " << r.drawSeconds << " s, PNG " << tWrite
               << " s, total " << secondsSince(start) << " s\n";
   }
 }
@@ -121,6 +115,9 @@ void addRenderCommand(CLI::App& app, Action& action) {
   cmd.add_option("--msaa", state->image.samples, "multisample anti-aliasing samples per pixel")
       ->capture_default_str();
   cmd.add_flag("--no-occlusion", state->noOcclusion, "skip the baked ambient occlusion");
+  cmd.add_flag("--full-detail", state->fullDetail,
+               "sweep at --samples-per-loop and --sides exactly, even where loops are a few "
+               "pixels wide (by default the sweep is coarsened to about 3 pixels a facet)");
   cmd.add_flag("-v,--verbose", state->verbose, "report the GL driver, counts and timings on stderr");
   cmd.callback([state, &action] { action = [state] { run(*state); }; });
 }

@@ -1,17 +1,42 @@
 #include "knitsim/render/offscreen.hpp"
 
+#include <chrono>
+
 namespace knitsim::render {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
 
 OffscreenRenderer::OffscreenRenderer() = default;
 
 Rendering OffscreenRenderer::render(const Fabric& fabric, const RenderOptions& options) {
   options.image.validate();
   options.camera.validate();
-  renderer_.setScene(buildScene(fabric, options.scene, options.image.background));
   Rendering out;
-  out.camera = frameBounds(renderer_.bounds(), options.camera, options.image.width,
-                           options.image.height);
+  const auto sceneStart = std::chrono::steady_clock::now();
+  SceneOptions scene = options.scene;
+  Scene built = buildScene(fabric, scene, options.image.background);
+  out.camera = frameBounds(built.bounds, options.camera, options.image.width, options.image.height);
+  if (scene.adaptiveDetail && scene.view != View::Path) {
+    // The camera from the requested sweep frames the coarser one too: same yarn, fewer facets.
+    const SweepOptions lod =
+        levelOfDetail(fabric, scene.sweep, out.camera.worldPerPixel(options.image.height));
+    if (lod.samplesPerLoop != scene.sweep.samplesPerLoop || lod.sides != scene.sweep.sides) {
+      scene.sweep = lod;
+      built = buildScene(fabric, scene, options.image.background);
+    }
+  }
+  out.sweep = scene.sweep;
+  renderer_.setScene(built);
+  out.sceneSeconds = secondsSince(sceneStart);
+  const auto drawStart = std::chrono::steady_clock::now();
   out.image = renderer_.renderImage(out.camera, options.image);
+  out.drawSeconds = secondsSince(drawStart);
   out.statistics = renderer_.statistics();
   return out;
 }

@@ -1,7 +1,9 @@
 #include "knitsim/render/scene.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
+#include <numbers>
 
 #include "knitsim/errors.hpp"
 #include "knitsim/render/ambient_occlusion.hpp"
@@ -125,6 +127,32 @@ Rgb pathLineColor(const Rgb& yarn, const Rgb& background) {
                          std::abs(yarn.b - background.b);
   if (distance >= 0.5F) return yarn;
   return luminance(background) > 0.5F ? Rgb{0.08F, 0.08F, 0.08F} : Rgb{0.95F, 0.95F, 0.95F};
+}
+
+SweepOptions levelOfDetail(const Fabric& fabric, const SweepOptions& requested,
+                           double worldPerPixel) {
+  requested.validate();
+  if (!std::isfinite(worldPerPixel) || worldPerPixel <= 0.0) return requested;
+  constexpr double kPixelsPerStep = 3.0;
+  // Length of one loop's centreline, from a coarse polyline: about 3.4 W for the paper's loop.
+  const auto& curve = fabric.centerline().curve;
+  double length = 0.0;
+  for (int k = 0; k < 64; ++k) length += (curve.point((k + 1) / 64.0) - curve.point(k / 64.0)).norm();
+  double thickest = 0.0;
+  for (const Yarn& y : fabric.yarns()) thickest = std::max(thickest, y.diameter);
+  const Vec2 extent = requested.section.extent(thickest);
+  const double perimeter = std::numbers::pi * 0.5 * (extent.x() + extent.y());  // about
+  const auto steps = [&](double mm, int lowest, int highest) {
+    const double n = std::ceil(mm / (kPixelsPerStep * worldPerPixel));
+    return static_cast<int>(std::clamp(n, static_cast<double>(std::min(lowest, highest)),
+                                       static_cast<double>(highest)));
+  };
+  SweepOptions lod = requested;
+  if (requested.style == YarnStyle::Tube)
+    lod.samplesPerLoop = steps(length, 16, requested.samplesPerLoop);
+  lod.sides = steps(perimeter, 6, requested.sides);
+  if (lod.sides % 2 == 1 && lod.sides < requested.sides) ++lod.sides;  // symmetric outlines
+  return lod;
 }
 
 Scene buildScene(const Fabric& fabric, const SceneOptions& options, const Rgb& background) {

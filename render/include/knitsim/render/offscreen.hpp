@@ -20,6 +20,9 @@ struct Rendering {
   Image image;
   Camera camera;
   DrawStatistics statistics;
+  SweepOptions sweep;  //!< the resolution drawn, after levelOfDetail
+  double sceneSeconds = 0.0;  //!< sweep, occlusion, upload
+  double drawSeconds = 0.0;   //!< draw, resolve, read back
 };
 
 //! A headless context and a renderer kept for several renders (tests, sweeps of settings).

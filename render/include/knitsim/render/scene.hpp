@@ -29,6 +29,8 @@ struct SceneOptions {
   SweepOptions sweep;
   bool controlPolygon = false;  //!< path view: also draw each course's control polygon
   bool ambientOcclusion = true;  //!< bake occlusion into the loop meshes' vertices
+  //! Sweep no finer than the image resolves (levelOfDetail); off: exactly `sweep`.
+  bool adaptiveDetail = true;
 };
 
 //! One loop drawn many times: per instance an offset, a colour and the course it belongs to.
@@ -82,6 +84,13 @@ inline const Rgb kControlPolygonColor{0.20F, 0.45F, 0.85F};
 //! InvalidParameterError from the sweep options.
 [[nodiscard]] Scene buildScene(const Fabric& fabric, const SceneOptions& options,
                                const Rgb& background);
+
+//! The sweep resolution an image can show: rings about 3 pixels apart along the yarn and ring
+//! points about 3 pixels apart around it, never finer than `requested` and never coarser than
+//! 16 rings a loop and 6 sides. Sphere chains keep their spheres (the paper's interpolation
+//! points) and lose only sides. `worldPerPixel` is mm per pixel at the fabric (Camera).
+[[nodiscard]] SweepOptions levelOfDetail(const Fabric& fabric, const SweepOptions& requested,
+                                         double worldPerPixel);
 
 //! The colour a course's centreline gets in the path view: its yarn's colour, or black or white
 //! when that is too close to the background to be seen.
