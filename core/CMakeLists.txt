@@ -6,6 +6,9 @@ add_library(knitsim_core
   src/fabric.cpp
   src/spec.cpp
   src/io.cpp
+  src/yarn_count.cpp
+  src/machine_settings.cpp
+  src/analysis.cpp
   src/sweep.cpp
   src/io/export.cpp
   src/io/write_ply.cpp

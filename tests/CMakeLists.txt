@@ -28,6 +28,14 @@ target_compile_definitions(knitsim_cli_tests PRIVATE
 add_dependencies(knitsim_cli_tests knitsim)
 gtest_discover_tests(knitsim_cli_tests DISCOVERY_TIMEOUT 60)
 
+# Fabric properties and physical validity: loop length, clearance, yarn counts, stitch length, and
+# the analyze command run as a process.
+add_executable(knitsim_analysis_tests test_analysis.cpp)
+target_link_libraries(knitsim_analysis_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_analysis_tests PRIVATE KNITSIM_EXE="$<TARGET_FILE:knitsim>")
+add_dependencies(knitsim_analysis_tests knitsim)
+gtest_discover_tests(knitsim_analysis_tests DISCOVERY_TIMEOUT 60)
+
 # Mesh export: golden bytes, assimp read-back, the glTF-Validator (node, tools/gltf-validator) and
 # the export command.
 find_package(assimp REQUIRED)

@@ -1,5 +1,6 @@
 # The knitsim command: a thin layer of option parsing over knitsim::core.
 add_executable(knitsim main.cpp fabric_options.cpp commands.cpp)
+target_sources(knitsim PRIVATE command_analyze.cpp)
 target_link_libraries(knitsim PRIVATE knitsim::core CLI11::CLI11 knitsim::warnings)
 # --samples-per-loop, --sides, --cross-section, --aspect, --style for sweeping subcommands.
 target_sources(knitsim PRIVATE sweep_options.cpp)

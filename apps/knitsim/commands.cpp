@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "command_analyze.hpp"
 #include "command_export.hpp"
 #include "command_render.hpp"
 #include "fabric_options.hpp"
@@ -77,6 +78,7 @@ void addCommands(CLI::App& app, Action& action) {
       };
     });
   }
+  addAnalyzeCommand(app, action);
   addExportCommand(app, action);
   addRenderCommand(app, action);
 }

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "knitsim/machine_settings.hpp"
 #include "knitsim/spec.hpp"
 
 namespace knitsim::cli {
@@ -29,6 +30,7 @@ FabricSpec FabricOptions::resolve() const {
   if (!specPath_.empty()) spec = loadSpecFile(specPath_, spec);
   for (const auto& [key, option] : options_)
     if (option->count() > 0) setSpecField(spec, key, values_.at(key));
+  spec = resolveFabricSpec(spec);  // stitch length, relaxation state and yarn count -> W, C, H, d
   spec.validate();
   return spec;
 }

@@ -77,6 +77,19 @@ void FabricSpec::validate() const {
   if (courseYarnDiameters.size() > idx(kMaxYarns))
     throw InvalidParameterError("yarn_diameters",
                                 "at most " + std::to_string(kMaxYarns) + " diameters");
+  if (stitchLength && (!std::isfinite(*stitchLength) || *stitchLength <= 0.0)) {
+    std::ostringstream msg;
+    msg << "must be a finite length in mm greater than 0, got " << *stitchLength;
+    throw InvalidParameterError("stitch_length", msg.str());
+  }
+  if (yarnCount && (!std::isfinite(yarnCount->value) || yarnCount->value <= 0.0))
+    throw InvalidParameterError("yarn_count", "must be a finite count greater than 0, got " +
+                                                  toString(*yarnCount));
+  if (!std::isfinite(fibreDensity) || fibreDensity <= 0.0) {
+    std::ostringstream msg;
+    msg << "must be a finite density in g/cm³ greater than 0, got " << fibreDensity;
+    throw InvalidParameterError("fibre_density", msg.str());
+  }
   for (double d : courseYarnDiameters) {
     if (!std::isfinite(d) || d <= 0.0) {
       std::ostringstream msg;

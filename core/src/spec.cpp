@@ -9,6 +9,9 @@
 #include <sstream>
 
 #include "knitsim/errors.hpp"
+#include "knitsim/io.hpp"
+#include "knitsim/machine_settings.hpp"
+#include "knitsim/yarn_count.hpp"
 
 namespace knitsim {
 
@@ -35,6 +38,18 @@ constexpr std::array kKeys = {
             "yarn colours cycled over courses, e.g. \"#c0392b,#ecf0f1\""},
     SpecKey{"yarn_diameters", "--yarn-diameters", "", SpecValueKind::LengthList,
             "yarn diameters in mm cycled over courses, e.g. 0.2,0.3"},
+    SpecKey{"stitch_length", "--stitch-length", "-L", SpecValueKind::Length,
+            "stitch length L in mm (yarn per loop): derives W, C from Munden's constants and H so "
+            "the loop is L long; explicit -W, -C, -H win"},
+    SpecKey{"relaxation_state", "--relaxation-state", "--state", SpecValueKind::Text,
+            "dry-relaxed (the default), wet-relaxed or fully-relaxed: picks Munden's constants "
+            "for --stitch-length"},
+    SpecKey{"yarn_count", "--yarn-count", "", SpecValueKind::Text,
+            "yarn count with its unit: 30Ne, 20tex, 150den, 48Nm; gives d unless -d is given"},
+    SpecKey{"yarn_tex", "--yarn-tex", "", SpecValueKind::Number,
+            "yarn linear density in tex (g/km), the same as --yarn-count <N>tex"},
+    SpecKey{"fibre_density", "--fibre-density", "", SpecValueKind::Number,
+            "fibre density in g/cm³ for d from the count (default 1.54, cotton)"},
 };
 
 std::string inQuotes(std::string_view s) { return "'" + std::string(s) + "'"; }
@@ -117,6 +132,7 @@ Vec3 parsePoint(std::string_view field, const std::string& text) {
 
 void setFromJson(FabricSpec& spec, const SpecKey& key, const json& value) {
   const std::string field(key.key);
+  spec.explicitKeys.insert(field);
   const auto number = [&](const json& v, const char* what) {
     if (!v.is_number())
       throw InvalidParameterError(field, std::string("must be ") + what + ", got " + v.dump());
@@ -130,6 +146,19 @@ void setFromJson(FabricSpec& spec, const SpecKey& key, const json& value) {
       else if (field == "yarn_diameter") spec.loop.yarnDiameter = v;
       else if (field == "course_spacing") spec.loop.courseSpacing = v;
       else if (field == "thickness") spec.loop.thickness = v;
+      else if (field == "stitch_length") spec.stitchLength = v;
+      return;
+    }
+    case SpecValueKind::Number: {
+      const double v = number(value, "a number (a JSON number)");
+      if (field == "yarn_tex") spec.yarnCount = YarnCount{v, CountSystem::Tex};
+      else if (field == "fibre_density") spec.fibreDensity = v;
+      return;
+    }
+    case SpecValueKind::Text: {
+      if (!value.is_string())
+        throw InvalidParameterError(field, "must be a string, got " + value.dump());
+      setSpecField(spec, key.key, value.get<std::string>());
       return;
     }
     case SpecValueKind::Count: {
@@ -212,10 +241,17 @@ void setSpecField(FabricSpec& spec, std::string_view keyName, const std::string&
   const SpecKey* key = findKey(keyName);
   if (!key) unknownKey(keyName);
   const std::string field(key->key);
+  spec.explicitKeys.insert(field);
   switch (key->kind) {
-    case SpecValueKind::Length: {
-      json v = parseLength(field, text);
+    case SpecValueKind::Length:
+    case SpecValueKind::Number: {
+      json v = parseFiniteNumber(field, text);
       setFromJson(spec, *key, v);
+      return;
+    }
+    case SpecValueKind::Text: {
+      if (field == "relaxation_state") spec.relaxationState = parseRelaxationState(text);
+      else if (field == "yarn_count") spec.yarnCount = parseYarnCount(text);
       return;
     }
     case SpecValueKind::Count: {
@@ -284,10 +320,25 @@ FabricSpec loadSpecFile(const std::filesystem::path& path, FabricSpec base) {
 
 json specToJson(const FabricSpec& spec) {
   json j;
-  j["loop_width"] = spec.loop.loopWidth;
-  j["loop_height"] = spec.loop.loopHeight;
-  j["yarn_diameter"] = spec.loop.yarnDiameter;
-  j["course_spacing"] = spec.loop.courseSpacing;
+  // What resolveFabricSpec derives from the machine settings is left out unless it was given, so
+  // the file says what the user said and a changed stitch length still takes effect.
+  const auto derived = [&](std::string_view key, bool fromSettings) {
+    return fromSettings && !spec.explicitKeys.contains(key);
+  };
+  const bool fromStitch = spec.stitchLength.has_value();
+  if (!derived("loop_width", fromStitch)) j["loop_width"] = spec.loop.loopWidth;
+  if (!derived("loop_height", fromStitch)) j["loop_height"] = spec.loop.loopHeight;
+  if (!derived("yarn_diameter", spec.yarnCount.has_value()))
+    j["yarn_diameter"] = spec.loop.yarnDiameter;
+  if (!derived("course_spacing", fromStitch)) j["course_spacing"] = spec.loop.courseSpacing;
+  if (spec.stitchLength) {
+    j["stitch_length"] = *spec.stitchLength;
+    j["relaxation_state"] = toString(spec.relaxationState);
+  }
+  if (spec.yarnCount) {
+    j["yarn_count"] = toString(*spec.yarnCount);
+    j["fibre_density"] = spec.fibreDensity;
+  }
   j["thickness"] = spec.loop.thickness;
   j["courses"] = spec.courses;
   j["wales"] = spec.wales;

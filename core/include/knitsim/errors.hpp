@@ -44,6 +44,13 @@ class NumericalError : public Error {
   using Error::Error;
 };
 
+//! The model is well defined but describes a fabric that cannot exist (yarns interpenetrate),
+//! where the caller asked for that to be an error (`knitsim analyze --strict`).
+class PhysicalValidityError : public Error {
+ public:
+  using Error::Error;
+};
+
 //! Reading or writing a file failed.
 class IoError : public Error {
  public:

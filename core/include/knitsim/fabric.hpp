@@ -4,11 +4,16 @@
 // plain course is one loop's centreline repeated, computed once and shared by every loop.
 
 #include <cstdint>
+#include <functional>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "knitsim/loop_model.hpp"
+#include "knitsim/machine_settings.hpp"
 #include "knitsim/nurbs.hpp"
+#include "knitsim/yarn_count.hpp"
 
 namespace knitsim {
 
@@ -55,6 +60,14 @@ struct FabricSpec {
   Vec3 origin = Vec3::Zero();        //!< where P0 of loop (0, 0) sits
   std::vector<Rgb> courseColors;     //!< cycled over courses (stripes); empty: one undyed yarn
   std::vector<double> courseYarnDiameters;  //!< cycled over courses; empty: loop.yarnDiameter
+
+  // Machine settings: resolveFabricSpec (knitsim/machine_settings.hpp) derives W, C, H and d.
+  std::optional<double> stitchLength;     //!< L in mm, yarn fed per needle; empty: W, C, H as set
+  RelaxationState relaxationState = RelaxationState::DryRelaxed;  //!< picks Munden's constants
+  std::optional<YarnCount> yarnCount;     //!< linear density; gives d unless d is set explicitly
+  double fibreDensity = kCottonDensity;   //!< g/cm³, for d from the count
+  //! Spec keys set by a spec file or the command line: they win over derived values.
+  std::set<std::string, std::less<>> explicitKeys;
 
   //! Throws InvalidParameterError naming the first field out of range.
   void validate() const;

@@ -13,12 +13,20 @@
 namespace knitsim {
 
 //! What kind of value a spec key holds.
-enum class SpecValueKind { Length, Count, Point, ColorList, LengthList };
+enum class SpecValueKind {
+  Length,      //!< mm, a number
+  Count,       //!< a whole number
+  Point,       //!< X,Y,Z in mm
+  ColorList,   //!< "#rrggbb" colours
+  LengthList,  //!< lengths in mm
+  Number,      //!< a number in the unit the help names (tex, g/cm³)
+  Text,        //!< a word or a value with its unit ("dry-relaxed", "30Ne"), parsed by the key
+};
 
 struct SpecKey {
   std::string_view key;     //!< snake_case key of the spec file ("loop_width")
   std::string_view option;  //!< long command-line option ("--loop-width")
-  std::string_view shortOption;  //!< "-W", or empty
+  std::string_view shortOption;  //!< "-W", another name ("--state"), or empty
   SpecValueKind kind;
   std::string_view help;
 };
@@ -32,6 +40,7 @@ struct SpecKey {
 //! FabricSpec::validate so that a spec file and the command line are checked alike.
 void setSpecField(FabricSpec& spec, std::string_view key, const std::string& text);
 
+//! Every key set is recorded in FabricSpec::explicitKeys, so values given win over derived ones.
 //! Applies every key of a JSON object over `base`. Unknown keys and wrong types throw
 //! InvalidParameterError naming the key; a non-object throws SpecFileError.
 [[nodiscard]] FabricSpec applySpecJson(const nlohmann::json& object, FabricSpec base = {});

@@ -1,0 +1,115 @@
+#include "command_analyze.hpp"
+
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+
+#include "fabric_options.hpp"
+#include "knitsim/analysis.hpp"
+#include "knitsim/errors.hpp"
+#include "knitsim/io.hpp"
+
+namespace knitsim::cli {
+
+namespace {
+
+struct AnalyzeState {
+  FabricOptions fabric;
+  std::string output = "-";
+  bool json = false;
+  bool strict = false;
+};
+
+// One row of the table: name, value, unit, aligned in columns.
+void row(std::ostream& out, const std::string& name, const std::string& value,
+         const std::string& unit = "") {
+  char line[160];
+  std::snprintf(line, sizeof line, "%-24s %14s  %s", name.c_str(), value.c_str(), unit.c_str());
+  std::string text(line);
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  out << text << '\n';
+}
+
+std::string fixed(double value, int digits = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, value);
+  return buf;
+}
+
+std::string where(const CenterlinePoint& p) {
+  return "loop (" + std::to_string(p.course) + ", " + std::to_string(p.wale) + ") t=" +
+         fixed(p.parameter) + " at (" + fixed(p.position.x()) + ", " + fixed(p.position.y()) +
+         ", " + fixed(p.position.z()) + ") mm";
+}
+
+void writeTable(std::ostream& out, const FabricAnalysis& a) {
+  row(out, "loop length l", fixed(a.loopLengthMm), "mm (centreline of one loop)");
+  if (a.stitchLengthMm) {
+    row(out, "stitch length L", fixed(*a.stitchLengthMm), "mm, " + toString(a.relaxationState));
+  }
+  row(out, "wales per cm", fixed(a.walesPerCm, 3), "1/cm");
+  row(out, "courses per cm", fixed(a.coursesPerCm, 3), "1/cm");
+  row(out, "stitch density S", fixed(a.stitchDensityPerCm2, 2), "loops/cm²");
+  row(out, "Munden Kc", fixed(a.munden.kc, 3), "courses/cm · l[cm]");
+  row(out, "Munden Kw", fixed(a.munden.kw, 3), "wales/cm · l[cm]");
+  row(out, "Munden Ks", fixed(a.munden.ks, 3), "loops/cm² · l[cm]²");
+  row(out, "Munden R = Kc/Kw", fixed(a.munden.r, 3));
+  row(out, "yarn diameter d", fixed(a.yarnDiameterMm), "mm");
+  if (a.yarnTex) {
+    row(out, "yarn linear density", fixed(*a.yarnTex, 3), "tex");
+    row(out, "tightness factor", fixed(*a.tightnessFactor, 3), "√tex / l[mm]");
+    row(out, "areal density", fixed(*a.arealDensityGsm, 1), "g/m²");
+  } else {
+    row(out, "yarn linear density", "-", "(give --yarn-count or --yarn-tex)");
+  }
+  row(out, "fabric thickness", fixed(a.fabricThicknessMm), "mm (z range + d)");
+  row(out, "cover factor", fixed(a.coverFactor, 3), "d·l / (W·C)");
+  row(out, "yarn volume fraction", fixed(a.yarnVolumeFraction, 3), "(π d²/4)·l / (W·C·thickness)");
+  if (std::isfinite(a.clearance.distance)) {
+    row(out, "min clearance", fixed(a.clearance.distance, 6),
+        std::string("mm between centrelines, ") +
+            (a.clearance.sameCourse ? "same course" : "different courses"));
+    row(out, "  from", "", where(a.clearance.a));
+    row(out, "  to", "", where(a.clearance.b));
+  } else {
+    row(out, "min clearance", "-", "(no other stretch of yarn)");
+  }
+  row(out, "interpenetration", fixed(a.interpenetrationMm, 6), "mm (d - clearance, at least 0)");
+  row(out, "interpenetrating", a.interpenetrating ? "yes" : "no");
+}
+
+}  // namespace
+
+void addAnalyzeCommand(CLI::App& app, Action& action) {
+  auto state = std::make_shared<AnalyzeState>();
+  CLI::App& cmd = *app.add_subcommand(
+      "analyze",
+      "Fabric properties (loop length, Munden's constants, tightness, g/m², cover) and the "
+      "smallest distance between yarn centrelines against the yarn diameter");
+  state->fabric.addTo(cmd);
+  cmd.add_option("-o,--output", state->output, "output file, written atomically; - is stdout")
+      ->option_text("FILE");
+  cmd.add_flag("--json", state->json, "write JSON instead of a table");
+  cmd.add_flag("--strict", state->strict,
+               "exit 1 when the yarns interpenetrate (clearance < d), after writing the analysis");
+  cmd.callback([state, &action] {
+    action = [state] {
+      const Fabric fabric(state->fabric.resolve());
+      const FabricAnalysis analysis = analyzeFabric(fabric);
+      writeOutput(state->output, [&](std::ostream& out) {
+        if (state->json) out << analysisToJson(analysis).dump(2) << '\n';
+        else writeTable(out, analysis);
+      });
+      if (state->strict && analysis.interpenetrating)
+        throw PhysicalValidityError(
+            "yarns interpenetrate: the smallest centreline distance " +
+            fixed(analysis.clearance.distance, 6) + " mm is less than the yarn diameter " +
+            fixed(analysis.yarnDiameterMm, 6) + " mm (by " + fixed(analysis.interpenetrationMm, 6) +
+            " mm)");
+    };
+  });
+}
+
+}  // namespace knitsim::cli

@@ -1,0 +1,58 @@
+#pragma once
+// From what the knitter sets to the loop model's parameters. A knitting machine fixes the stitch
+// length (the yarn fed per needle); after knitting the fabric relaxes, and how far it relaxes sets
+// the courses and wales per cm. Munden found both proportional to 1 / loop length, with constants
+// that depend only on the relaxation state (Spencer, Knitting Technology, citing Munden 1959).
+
+#include <cstdint>
+#include <string>
+
+namespace knitsim {
+
+struct FabricSpec;
+
+//! How far a plain fabric has relaxed from its on-machine state.
+enum class RelaxationState : std::uint8_t {
+  DryRelaxed,    //!< off the machine and left to recover in air
+  WetRelaxed,    //!< soaked and dried flat
+  FullyRelaxed,  //!< washed and tumble dried: the minimum-energy state
+};
+
+//! "dry-relaxed", "wet-relaxed", "fully-relaxed" (also with '_' or ' ', any case, or just "dry",
+//! "wet", "full(y)"). Throws InvalidParameterError("relaxation_state", ...) otherwise.
+[[nodiscard]] RelaxationState parseRelaxationState(const std::string& text);
+//! "dry-relaxed", "wet-relaxed", "fully-relaxed".
+[[nodiscard]] std::string toString(RelaxationState state);
+
+//! Munden's constants for plain knit, with the loop length l in cm: Kc = courses/cm · l,
+//! Kw = wales/cm · l, Ks = Kc · Kw = loops/cm² · l², R = Kc / Kw.
+struct MundenConstants {
+  double kc = 0.0;
+  double kw = 0.0;
+  double ks = 0.0;
+  double r = 0.0;
+};
+
+//! The published values (MODEL.md): dry 5.0 / 3.8 / 19.0 / 1.32, wet 5.3 / 4.1 / 21.6 / 1.29,
+//! fully relaxed 5.5 / 4.2 / 23.1 / 1.31. Derived for wool; used for cotton too in the trade.
+[[nodiscard]] MundenConstants mundenConstants(RelaxationState state);
+
+//! The spec with what follows from the machine settings filled in, for every subcommand:
+//! - yarn_count (or yarn_tex) and fibre_density give d = 4.44e-3 · sqrt(tex / ρ) cm, unless
+//!   yarn_diameter was given explicitly;
+//! - stitch_length L and relaxation_state give C = L / Kc and W = L / Kw (L in mm; from
+//!   courses/cm = Kc / l with l = L / 10 cm), and H is solved so that the model's loop length
+//!   (the centreline arc length of one loop) equals L; T stays as given or default.
+//! A loop_width, course_spacing or loop_height given explicitly wins over the derived value
+//! (then the model's loop length need not equal L: `knitsim analyze` shows both).
+//! Throws InvalidParameterError("stitch_length", ...) when no loop height reproduces L (L too
+//! short for W and T) and for any value out of range.
+[[nodiscard]] FabricSpec resolveFabricSpec(const FabricSpec& spec);
+
+//! The loop height H for which the model's loop length equals `loopLength` with every other
+//! parameter of `loop` held, to 1e-12 relative. The loop length grows monotonically with H.
+//! Throws InvalidParameterError("stitch_length", ...) when no H > 0 gives that length.
+struct LoopParameters;
+[[nodiscard]] double loopHeightForLoopLength(const LoopParameters& loop, double loopLength);
+
+}  // namespace knitsim
