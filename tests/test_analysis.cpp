@@ -372,7 +372,8 @@ TEST(AnalyzeCli, JsonHasEveryKey) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key :
-       {"loop_length_mm", "wales_per_cm", "courses_per_cm", "stitch_density_per_cm2", "kc", "kw",
+       {"loop_width_mm", "loop_height_mm", "course_spacing_mm", "thickness_mm", "loop_length_mm",
+        "wales_per_cm", "courses_per_cm", "stitch_density_per_cm2", "kc", "kw",
         "ks", "r", "loop_length_cm", "yarn_diameter_mm", "fabric_thickness_mm", "tightness_factor",
         "areal_density_gsm", "cover_factor", "yarn_volume_fraction", "min_clearance_mm",
         "min_clearance_at", "interpenetration_mm", "interpenetrating", "stitch_length_mm"})

@@ -45,6 +45,10 @@ std::string where(const CenterlinePoint& p) {
 }
 
 void writeTable(std::ostream& out, const FabricAnalysis& a) {
+  row(out, "loop width W", fixed(a.loop.loopWidth), "mm");
+  row(out, "loop height H", fixed(a.loop.loopHeight), "mm");
+  row(out, "course spacing C", fixed(a.loop.courseSpacing), "mm");
+  row(out, "thickness T", fixed(a.loop.thickness), "mm (amplitude of z)");
   row(out, "loop length l", fixed(a.loopLengthMm), "mm (centreline of one loop)");
   if (a.stitchLengthMm) {
     row(out, "stitch length L", fixed(*a.stitchLengthMm), "mm, " + toString(a.relaxationState));

@@ -268,6 +268,7 @@ FabricAnalysis analyzeFabric(const Fabric& fabric, const YarnCount* count) {
   const FabricSpec& spec = fabric.spec();
   const LoopParameters& loop = fabric.loop();
   FabricAnalysis r;
+  r.loop = loop;
   r.loopLengthMm = loopLength(fabric.centerline());
   r.loopLengthCm = r.loopLengthMm / 10.0;
   r.stitchLengthMm = spec.stitchLength;
@@ -317,6 +318,10 @@ nlohmann::json analysisToJson(const FabricAnalysis& a) {
                 {"position_mm", {p.position.x(), p.position.y(), p.position.z()}}};
   };
   json j;
+  j["loop_width_mm"] = a.loop.loopWidth;
+  j["loop_height_mm"] = a.loop.loopHeight;
+  j["course_spacing_mm"] = a.loop.courseSpacing;
+  j["thickness_mm"] = a.loop.thickness;
   j["loop_length_mm"] = a.loopLengthMm;
   j["stitch_length_mm"] = optional(a.stitchLengthMm);
   j["relaxation_state"] = toString(a.relaxationState);

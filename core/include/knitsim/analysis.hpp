@@ -51,6 +51,7 @@ struct Clearance {
 
 //! The properties of a fabric of the model's loops. Lengths in mm unless the name says otherwise.
 struct FabricAnalysis {
+  LoopParameters loop;             //!< W, H, d, C, T analysed (after resolveFabricSpec)
   double loopLengthMm = 0.0;       //!< centreline arc length of one loop
   double loopLengthCm = 0.0;       //!< the same in cm, Munden's r
   std::optional<double> stitchLengthMm;  //!< the stitch length asked for, when one was
