@@ -26,6 +26,7 @@ find_package(CLI11 REQUIRED)                  # subcommand CLI with per-option h
 
 add_subdirectory(core)
 add_subdirectory(render)
+add_subdirectory(viewer)
 add_subdirectory(apps)
 
 if(KNITSIM_BUILD_TESTS)

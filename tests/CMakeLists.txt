@@ -56,3 +56,14 @@ target_compile_definitions(knitsim_render_tests PRIVATE KNITSIM_EXE="$<TARGET_FI
 add_dependencies(knitsim_render_tests knitsim)
 gtest_discover_tests(knitsim_render_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "EGL_PLATFORM=surfaceless;LIBGL_ALWAYS_SOFTWARE=1;GALLIUM_DRIVER=llvmpipe")
+
+# The viewer in a real window: one ctest entry that runs the whole executable under Xvfb, so CI
+# needs no display of its own (xvfb is installed by scripts/install-deps.sh).
+add_executable(knitsim_viewer_tests test_viewer.cpp)
+target_link_libraries(knitsim_viewer_tests PRIVATE knitsim::viewer GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_viewer_tests PRIVATE KNITSIM_EXE="$<TARGET_FILE:knitsim>")
+add_dependencies(knitsim_viewer_tests knitsim)
+find_program(XVFB_RUN xvfb-run REQUIRED)
+add_test(NAME viewer.under_xvfb
+         COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" $<TARGET_FILE:knitsim_viewer_tests>)
+set_tests_properties(viewer.under_xvfb PROPERTIES TIMEOUT 300)

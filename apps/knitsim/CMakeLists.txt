@@ -8,5 +8,8 @@ target_sources(knitsim PRIVATE sweep_options.cpp)
 target_sources(knitsim PRIVATE command_export.cpp)
 target_compile_definitions(knitsim PRIVATE KNITSIM_VERSION="${PROJECT_VERSION}")
 # render: the headless OpenGL picture (knitsim::render).
-target_sources(knitsim PRIVATE command_render.cpp)
+target_sources(knitsim PRIVATE command_render.cpp scene_options.cpp)
 target_link_libraries(knitsim PRIVATE knitsim::render)
+# view: the interactive window (knitsim::viewer).
+target_sources(knitsim PRIVATE command_view.cpp)
+target_link_libraries(knitsim PRIVATE knitsim::viewer)

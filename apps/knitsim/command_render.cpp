@@ -9,6 +9,7 @@
 #include "knitsim/errors.hpp"
 #include "knitsim/render/image.hpp"
 #include "knitsim/render/offscreen.hpp"
+#include "scene_options.hpp"
 #include "sweep_options.hpp"
 
 namespace knitsim::cli {
@@ -20,15 +21,8 @@ struct RenderState {
   SweepCliOptions sweep;
   std::string output;
   render::ImageOptions image;
-  std::string view = "fabric";
-  bool controlPolygon = false;
-  bool noOcclusion = false;
+  SceneCliOptions view;
   bool fullDetail = false;
-  std::string background = "#1e2228";
-  std::string camera = "front";
-  double azimuth = 0.0;
-  double elevation = 0.0;
-  double zoom = 1.0;
   bool verbose = false;
 };
 
@@ -42,19 +36,10 @@ void run(const RenderState& s) {
     throw InvalidParameterError("output", "the picture is written as PNG: name a .png file, got '" +
                                               s.output + "'");
   render::ImageOptions image = s.image;
-  image.background = parseHexColor("background", s.background);
+  image.background = s.view.background();
   image.validate();
-  render::CameraOptions camera;
-  camera.preset = render::parseCameraPreset(s.camera);
-  camera.azimuthDegrees = s.azimuth;
-  camera.elevationDegrees = s.elevation;
-  camera.zoom = s.zoom;
-  camera.validate();
-  render::SceneOptions scene;
-  scene.view = render::parseView(s.view);
-  scene.sweep = s.sweep.resolve();
-  scene.controlPolygon = s.controlPolygon;
-  scene.ambientOcclusion = !s.noOcclusion;
+  const render::CameraOptions camera = s.view.camera();
+  render::SceneOptions scene = s.view.scene(s.sweep.resolve());
   scene.adaptiveDetail = !s.fullDetail;
   const Fabric fabric(s.fabric.resolve());
 
@@ -90,31 +75,9 @@ void addRenderCommand(CLI::App& app, Action& action) {
   cmd.add_option("FILE", state->output, "output .png file, written atomically")->required();
   cmd.add_option("--width", state->image.width, "image width in pixels")->capture_default_str();
   cmd.add_option("--height", state->image.height, "image height in pixels")->capture_default_str();
-  cmd.add_option("--view", state->view,
-                 "fabric: the knitted structure; loop: loop (0, 0)'s yarn; path: the centrelines "
-                 "with the data points")
-      ->check(CLI::IsMember({"fabric", "loop", "path"}))
-      ->capture_default_str();
-  cmd.add_flag("--control-polygon", state->controlPolygon,
-               "path view: also draw each course's NURBS control polygon");
-  cmd.add_option("--background", state->background, "background colour #rrggbb")
-      ->capture_default_str();
-  cmd.add_option("--camera", state->camera,
-                 "front: the technical face (from +z); back: the technical back (from -z); "
-                 "oblique: from the front, right and above")
-      ->check(CLI::IsMember({"front", "back", "oblique"}))
-      ->capture_default_str();
-  cmd.add_option("--azimuth", state->azimuth,
-                 "degrees about the vertical (+y), added to the camera preset's")
-      ->capture_default_str();
-  cmd.add_option("--elevation", state->elevation,
-                 "degrees above the fabric's horizontal, added to the camera preset's")
-      ->capture_default_str();
-  cmd.add_option("--zoom", state->zoom, "magnification about the centre of the framed fabric")
-      ->capture_default_str();
+  state->view.addTo(cmd);
   cmd.add_option("--msaa", state->image.samples, "multisample anti-aliasing samples per pixel")
       ->capture_default_str();
-  cmd.add_flag("--no-occlusion", state->noOcclusion, "skip the baked ambient occlusion");
   cmd.add_flag("--full-detail", state->fullDetail,
                "sweep at --samples-per-loop and --sides exactly, even where loops are a few "
                "pixels wide (by default the sweep is coarsened to about 3 pixels a facet)");

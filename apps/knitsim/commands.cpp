@@ -5,6 +5,7 @@
 #include "command_analyze.hpp"
 #include "command_export.hpp"
 #include "command_render.hpp"
+#include "command_view.hpp"
 #include "fabric_options.hpp"
 #include "knitsim/io.hpp"
 
@@ -81,6 +82,7 @@ void addCommands(CLI::App& app, Action& action) {
   addAnalyzeCommand(app, action);
   addExportCommand(app, action);
   addRenderCommand(app, action);
+  addViewCommand(app, action);
 }
 
 }  // namespace knitsim::cli

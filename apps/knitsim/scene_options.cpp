@@ -1,0 +1,51 @@
+#include "scene_options.hpp"
+
+namespace knitsim::cli {
+
+void SceneCliOptions::addTo(CLI::App& cmd) {
+  cmd.add_option("--view", view_,
+                 "fabric: the knitted structure; loop: loop (0, 0)'s yarn; path: the centrelines "
+                 "with the data points")
+      ->check(CLI::IsMember({"fabric", "loop", "path"}))
+      ->capture_default_str();
+  cmd.add_flag("--control-polygon", controlPolygon_,
+               "path view: also draw each course's NURBS control polygon");
+  cmd.add_flag("--no-occlusion", noOcclusion_, "skip the baked ambient occlusion");
+  cmd.add_option("--background", background_, "background colour #rrggbb")->capture_default_str();
+  cmd.add_option("--camera", camera_,
+                 "front: the technical face (from +z); back: the technical back (from -z); "
+                 "oblique: from the front, right and above")
+      ->check(CLI::IsMember({"front", "back", "oblique"}))
+      ->capture_default_str();
+  cmd.add_option("--azimuth", azimuth_,
+                 "degrees about the vertical (+y), added to the camera preset's")
+      ->capture_default_str();
+  cmd.add_option("--elevation", elevation_,
+                 "degrees above the fabric's horizontal, added to the camera preset's")
+      ->capture_default_str();
+  cmd.add_option("--zoom", zoom_, "magnification about the centre of the framed fabric")
+      ->capture_default_str();
+}
+
+render::SceneOptions SceneCliOptions::scene(const SweepOptions& sweep) const {
+  render::SceneOptions scene;
+  scene.view = render::parseView(view_);
+  scene.sweep = sweep;
+  scene.controlPolygon = controlPolygon_;
+  scene.ambientOcclusion = !noOcclusion_;
+  return scene;
+}
+
+render::CameraOptions SceneCliOptions::camera() const {
+  render::CameraOptions camera;
+  camera.preset = render::parseCameraPreset(camera_);
+  camera.azimuthDegrees = azimuth_;
+  camera.elevationDegrees = elevation_;
+  camera.zoom = zoom_;
+  camera.validate();
+  return camera;
+}
+
+Rgb SceneCliOptions::background() const { return parseHexColor("background", background_); }
+
+}  // namespace knitsim::cli

@@ -1,0 +1,34 @@
+#pragma once
+// The options of subcommands that show the fabric (render, view): what is drawn, from where, on
+// which background. Parsed by the render library, so both commands reject the same mistakes alike.
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "knitsim/render/camera.hpp"
+#include "knitsim/render/scene.hpp"
+
+namespace knitsim::cli {
+
+class SceneCliOptions {
+ public:
+  //! --view, --control-polygon, --no-occlusion, --background, --camera, --azimuth, --elevation,
+  //! --zoom.
+  void addTo(CLI::App& command);
+  //! Throws InvalidParameterError naming the option's field.
+  [[nodiscard]] render::SceneOptions scene(const SweepOptions& sweep) const;
+  [[nodiscard]] render::CameraOptions camera() const;
+  [[nodiscard]] Rgb background() const;
+
+ private:
+  std::string view_ = "fabric";
+  bool controlPolygon_ = false;
+  bool noOcclusion_ = false;
+  std::string background_ = "#1e2228";
+  std::string camera_ = "front";
+  double azimuth_ = 0.0;
+  double elevation_ = 0.0;
+  double zoom_ = 1.0;
+};
+
+}  // namespace knitsim::cli
