@@ -59,6 +59,7 @@ constexpr std::array<const char*, 3> kStyleNames = {"tube", "spheres", "central 
 constexpr double kMinLength = 0.01;
 constexpr double kMaxLength = 20.0;
 constexpr int kPanelMaxLoops = 1000;
+constexpr int kPanelWidth = 400;
 
 }  // namespace
 
@@ -106,9 +107,15 @@ struct Viewer::Impl {
   }
 
   [[nodiscard]] render::Camera currentCamera(int width, int height) const {
-    render::Camera cam = render::frameBounds(renderer->bounds(), camera, width, height);
-    cam.eye += pan;
-    cam.target += pan;
+    // With the panel open, frame the fabric in the part of the window the panel leaves free.
+    const int panelPx = (showPanel && imguiReady) ? std::min(kPanelWidth + 10, width / 2) : 0;
+    render::Camera cam = render::frameBounds(renderer->bounds(), camera, width - panelPx, height);
+    cam.aspect = static_cast<double>(width) / static_cast<double>(height);
+    const Vec3 forward = (cam.target - cam.eye).normalized();
+    const Vec3 right = forward.cross(cam.up).normalized();
+    const Vec3 shift = pan - right * (0.5 * panelPx * cam.worldPerPixel(height));
+    cam.eye += shift;
+    cam.target += shift;
     return cam;
   }
 
@@ -188,7 +195,7 @@ bool dragLength(const char* label, double& value) {
 
 void Viewer::Impl::drawPanel() {
   ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(400, 0), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(kPanelWidth, 0), ImGuiCond_FirstUseEver);
   ImGui::Begin("knitsim");
   FabricSpec spec = edited;
   render::SceneOptions sceneNext = scene;
