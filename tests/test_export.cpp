@@ -407,6 +407,15 @@ TEST(Gltf, DataUriHoldsTheGlbBuffer) {
   }
 }
 
+// A name that is not UTF-8 does not fail the export: the JSON holds U+FFFD in its place.
+TEST(Gltf, NonUtf8NameIsReplaced) {
+  MeshScene scene = tetrahedronScene();
+  scene.meshes[0].name = "tetra\xff";
+  const json doc = json::parse(written(writeGltf, scene));
+  EXPECT_EQ(doc["meshes"][0]["name"], "tetra\xef\xbf\xbd");
+  EXPECT_NO_THROW(static_cast<void>(written(writeGlb, scene)));
+}
+
 // --- Read back by assimp ------------------------------------------------------------------------
 
 struct ReadBack {

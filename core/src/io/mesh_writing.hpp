@@ -14,6 +14,13 @@
 
 namespace knitsim::io_detail {
 
+//! Appends a little-endian uint32 to a byte string.
+inline void appendU32(std::string& bytes, std::uint32_t v) {
+  for (int shift = 0; shift < 32; shift += 8)
+    bytes.push_back(static_cast<char>(static_cast<unsigned char>((v >> shift) & 0xFFu)));
+}
+inline void appendF32(std::string& bytes, float v) { appendU32(bytes, std::bit_cast<std::uint32_t>(v)); }
+
 //! Appends little-endian values to a byte buffer and hands it to the stream in large pieces.
 class BinaryWriter {
  public:

@@ -5,7 +5,6 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <ostream>
-#include <sstream>
 #include <string>
 
 #include "knitsim/export.hpp"
@@ -33,14 +32,13 @@ struct GltfAsset {
   std::string buffer;  // the bytes of buffers[0]
 };
 
-// Appends one buffer view to the asset and returns its index.
-std::size_t addBufferView(GltfAsset& asset, const std::string& bytes, int target) {
+// Appends one buffer view over the bytes added to the buffer since `begin`; returns its index.
+std::size_t addBufferView(GltfAsset& asset, std::size_t begin, int target) {
   json& views = asset.document["bufferViews"];
   views.push_back({{"buffer", 0},
-                   {"byteOffset", asset.buffer.size()},
-                   {"byteLength", bytes.size()},
+                   {"byteOffset", begin},
+                   {"byteLength", asset.buffer.size() - begin},
                    {"target", target}});
-  asset.buffer += bytes;
   return views.size() - 1;
 }
 
@@ -50,59 +48,59 @@ std::size_t addAccessor(GltfAsset& asset, json accessor) {
   return accessors.size() - 1;
 }
 
-// Encodes a mesh's arrays the way glTF wants them: metres, unit normals, v from the top.
+// Encodes a mesh's arrays the way glTF wants them: metres, unit normals, v from the top. Each
+// array's length is a multiple of 4 bytes, so the next one starts aligned.
 void addMesh(GltfAsset& asset, const SceneMesh& part) {
   const TriangleMesh& m = part.mesh;
-  std::ostringstream positions;
-  std::ostringstream normals;
-  std::ostringstream uvs;
-  std::ostringstream indices;
+  std::string& bin = asset.buffer;
+
   Vec3f lo = Vec3f::Constant(std::numeric_limits<float>::infinity());
   Vec3f hi = -lo;
-  {
-    io_detail::BinaryWriter pos(positions);
-    io_detail::BinaryWriter nor(normals);
-    io_detail::BinaryWriter tex(uvs);
-    for (std::size_t v = 0; v < m.vertexCount(); ++v) {
-      const Vec3f p = (m.positions[v].cast<double>() * kGltfMetresPerMillimetre).cast<float>();
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-      const Vec3f n = io_detail::unitNormal(m.normals[v]);
-      for (int k = 0; k < 3; ++k) {
-        pos.f32(p[k]);
-        nor.f32(n[k]);
-      }
-      tex.f32(m.uvs[v].x());
-      tex.f32(1.0F - m.uvs[v].y());
-    }
-    pos.finish();
-    nor.finish();
-    tex.finish();
-    io_detail::BinaryWriter idx(indices);
-    for (const std::uint32_t i : m.indices) idx.u32(i);
-    idx.finish();
+  const std::size_t positionsAt = bin.size();
+  for (const Vec3f& position : m.positions) {
+    const Vec3f p = (position.cast<double>() * kGltfMetresPerMillimetre).cast<float>();
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    for (int k = 0; k < 3; ++k) io_detail::appendF32(bin, p[k]);
   }
+  const std::size_t positionView = addBufferView(asset, positionsAt, kArrayBuffer);
+  const std::size_t normalsAt = bin.size();
+  for (const Vec3f& normal : m.normals) {
+    const Vec3f n = io_detail::unitNormal(normal);
+    for (int k = 0; k < 3; ++k) io_detail::appendF32(bin, n[k]);
+  }
+  const std::size_t normalView = addBufferView(asset, normalsAt, kArrayBuffer);
+  const std::size_t uvsAt = bin.size();
+  for (const Vec2f& uv : m.uvs) {
+    io_detail::appendF32(bin, uv.x());
+    io_detail::appendF32(bin, 1.0F - uv.y());
+  }
+  const std::size_t uvView = addBufferView(asset, uvsAt, kArrayBuffer);
+  const std::size_t indicesAt = bin.size();
+  for (const std::uint32_t i : m.indices) io_detail::appendU32(bin, i);
+  const std::size_t indexView = addBufferView(asset, indicesAt, kElementArrayBuffer);
+
   const std::size_t count = m.vertexCount();
   const auto vec3 = [](const Vec3f& v) { return json::array({v.x(), v.y(), v.z()}); };
   const std::size_t position =
-      addAccessor(asset, {{"bufferView", addBufferView(asset, positions.str(), kArrayBuffer)},
+      addAccessor(asset, {{"bufferView", positionView},
                           {"componentType", kFloat},
                           {"count", count},
                           {"type", "VEC3"},
                           {"min", vec3(lo)},
                           {"max", vec3(hi)}});
   const std::size_t normal =
-      addAccessor(asset, {{"bufferView", addBufferView(asset, normals.str(), kArrayBuffer)},
+      addAccessor(asset, {{"bufferView", normalView},
                           {"componentType", kFloat},
                           {"count", count},
                           {"type", "VEC3"}});
   const std::size_t texcoord =
-      addAccessor(asset, {{"bufferView", addBufferView(asset, uvs.str(), kArrayBuffer)},
+      addAccessor(asset, {{"bufferView", uvView},
                           {"componentType", kFloat},
                           {"count", count},
                           {"type", "VEC2"}});
   const std::size_t index = addAccessor(
-      asset, {{"bufferView", addBufferView(asset, indices.str(), kElementArrayBuffer)},
+      asset, {{"bufferView", indexView},
               {"componentType", kUnsignedInt},
               {"count", m.indices.size()},
               {"type", "SCALAR"}});
@@ -143,6 +141,7 @@ GltfAsset buildAsset(const MeshScene& scene) {
            {"roughnessFactor", 0.9}}}});
   }
   if (!materials.empty()) doc["materials"] = std::move(materials);
+  asset.buffer.reserve(scene.vertexCount() * 32 + scene.triangleCount() * 12);
   for (const SceneMesh& part : scene.meshes)
     if (part.mesh.triangleCount() > 0) addMesh(asset, part);
   // A glTF buffer must not be empty: a scene without triangles has none.
@@ -180,7 +179,8 @@ std::size_t paddedTo4(std::size_t n) { return (n + 3) / 4 * 4; }
 
 void writeGlb(std::ostream& out, const MeshScene& scene) {
   GltfAsset asset = buildAsset(scene);
-  std::string text = asset.document.dump();
+  // Names that are not UTF-8 get U+FFFD rather than failing the export.
+  std::string text = asset.document.dump(-1, ' ', false, json::error_handler_t::replace);
   text.resize(paddedTo4(text.size()), ' ');
   std::string& bin = asset.buffer;
   bin.resize(paddedTo4(bin.size()), '\0');
@@ -206,10 +206,19 @@ void writeGlb(std::ostream& out, const MeshScene& scene) {
 
 void writeGltf(std::ostream& out, const MeshScene& scene) {
   GltfAsset asset = buildAsset(scene);
-  if (!asset.buffer.empty())
-    asset.document["buffers"][0]["uri"] =
-        "data:application/octet-stream;base64," + base64(asset.buffer);
-  out << asset.document.dump(1) << '\n';
+  // The base64 text goes in after dumping: it needs no escaping, and the JSON library would
+  // otherwise copy and scan every character of it.
+  const std::string prefix = "data:application/octet-stream;base64,";
+  if (!asset.buffer.empty()) asset.document["buffers"][0]["uri"] = prefix;
+  std::string text = asset.document.dump(1, ' ', false, json::error_handler_t::replace);
+  if (!asset.buffer.empty()) {
+    const std::string quoted = '"' + prefix + '"';
+    // Keys are sorted: "buffers" comes before every object that has a name.
+    const std::size_t at = text.find(quoted);
+    if (at == std::string::npos) throw IoError("glTF: the buffer URI went missing");
+    text.insert(at + quoted.size() - 1, base64(asset.buffer));
+  }
+  out << text << '\n';
   if (!out) throw IoError("writing the mesh failed");
 }
 
