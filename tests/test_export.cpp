@@ -712,5 +712,205 @@ TEST(ExportCli, UnknownExtensionExitsTwoNamingTheField) {
   EXPECT_TRUE(dir.entries().empty());
 }
 
+// --- Streaming export and instancing ------------------------------------------------------------
+
+// A seeded random fabric: 1 to 6 courses of 1 to 5 wales, up to three stripe colours and two
+// diameters, so courses differ in colour and in diameter but not in topology.
+Fabric randomStripedFabric(std::mt19937& rng, std::string& described) {
+  std::uniform_int_distribution<int> courses(1, 6);
+  std::uniform_int_distribution<int> wales(1, 5);
+  std::uniform_real_distribution<float> u01(0.0F, 1.0F);
+  FabricSpec spec;
+  spec.courses = courses(rng);
+  spec.wales = wales(rng);
+  const int colors = std::uniform_int_distribution<int>(0, 3)(rng);
+  for (int k = 0; k < colors; ++k) spec.courseColors.push_back(Rgb{u01(rng), u01(rng), u01(rng)});
+  if (std::uniform_int_distribution<int>(0, 1)(rng) == 1)
+    spec.courseYarnDiameters = {0.15, 0.2};
+  described = std::to_string(spec.courses) + "x" + std::to_string(spec.wales) + ", " +
+              std::to_string(colors) + " colours, " +
+              std::to_string(spec.courseYarnDiameters.size()) + " diameters";
+  return Fabric(spec);
+}
+
+// The streamed bytes are the scene writers' bytes, whatever the fabric, style, format and number
+// of worker threads.
+TEST(StreamingExport, SameBytesAsTheSceneWriters) {
+  const std::uint32_t seed = test::testSeed(11);
+  std::mt19937 rng(seed);
+  for (int trial = 0; trial < 12; ++trial) {
+    std::string described;
+    const Fabric fabric = randomStripedFabric(rng, described);
+    SweepOptions options = smallSweep();
+    if (trial % 3 == 2) options.style = YarnStyle::Spheres;
+    ExportOptions how;
+    how.workers = static_cast<unsigned>(std::uniform_int_distribution<int>(1, 3)(rng));
+    const MeshScene scene = fabricScene(fabric, sweepFabric(fabric, options));
+    const std::string context = "seed " + std::to_string(seed) + " trial " +
+                                std::to_string(trial) + ": " + described + ", " +
+                                std::string(toString(options.style)) + ", " +
+                                std::to_string(how.workers) + " workers";
+    const auto streamed = [&](MeshFormat format) {
+      std::ostringstream out;
+      writeFabric(out, fabric, options, format, how);
+      return out.str();
+    };
+    EXPECT_EQ(streamed(MeshFormat::Ply), written(writePly, scene)) << "PLY " << context;
+    EXPECT_EQ(streamed(MeshFormat::Stl), written(writeStl, scene)) << "STL " << context;
+    EXPECT_EQ(streamed(MeshFormat::Glb), written(writeGlb, scene)) << "GLB " << context;
+    std::ostringstream obj;
+    std::ostringstream mtl;
+    writeFabric(obj, fabric, options, MeshFormat::Obj, how, &mtl, "f.mtl");
+    std::ostringstream expectedObj;
+    writeObj(expectedObj, scene, "f.mtl");
+    EXPECT_EQ(obj.str(), expectedObj.str()) << "OBJ " << context;
+    EXPECT_EQ(mtl.str(), written(writeMtl, scene)) << "MTL " << context;
+  }
+}
+
+// Progress rises to 1 and never falls, for every format.
+TEST(StreamingExport, ProgressRisesToOne) {
+  const Fabric fabric = stripedFabric(9, 3);
+  for (const MeshFormat format :
+       {MeshFormat::Ply, MeshFormat::Stl, MeshFormat::Obj, MeshFormat::Glb, MeshFormat::Gltf}) {
+    std::vector<double> seen;
+    ExportOptions how;
+    how.progress = [&](double f) { seen.push_back(f); };
+    std::ostringstream out;
+    writeFabric(out, fabric, smallSweep(), format, how);
+    ASSERT_FALSE(seen.empty()) << meshFormatExtension(format);
+    EXPECT_DOUBLE_EQ(seen.back(), 1.0) << meshFormatExtension(format);
+    for (size_t k = 1; k < seen.size(); ++k)
+      EXPECT_LE(seen[k - 1], seen[k]) << meshFormatExtension(format) << " at " << k;
+    EXPECT_GT(seen.front(), 0.0) << meshFormatExtension(format);
+  }
+}
+
+// A failure in a worker reaches the caller and the file is not written.
+TEST(StreamingExport, FailureLeavesNoFile) {
+  TempDir dir;
+  const Fabric fabric = stripedFabric(6, 3);
+  ExportOptions how;
+  how.progress = [](double f) {
+    if (f > 0.2) throw IoError("stopped by the test");
+  };
+  for (const char* name : {"f.ply", "f.stl", "f.obj", "f.glb"})
+    EXPECT_THROW(exportFabric(fabric, smallSweep(), dir.path() / name, how), IoError) << name;
+  EXPECT_TRUE(dir.entries().empty());
+}
+
+json glbJson(const std::string& glb) {
+  const std::uint32_t length = readU32(glb, 12);
+  return json::parse(glb.substr(20, length));
+}
+
+TEST(InstancedGlb, OneMeshPerYarnAndATranslationPerLoop) {
+  FabricSpec spec;
+  spec.courses = 5;
+  spec.wales = 3;
+  spec.origin = Vec3(1.0, -2.0, 0.5);
+  // Three stripes over two colours and two diameters: groups (red, 0.2), (blue, 0.15),
+  // (red, 0.15) in order of first use.
+  spec.courseColors = {Rgb{0.8F, 0.1F, 0.1F}, Rgb{0.1F, 0.2F, 0.7F}, Rgb{0.8F, 0.1F, 0.1F}};
+  spec.courseYarnDiameters = {0.2, 0.15, 0.15};
+  const Fabric fabric(spec);
+  std::ostringstream out;
+  writeInstancedGlb(out, fabric, smallSweep());
+  const json doc = glbJson(out.str());
+  ASSERT_EQ(doc["extensionsUsed"], json::array({"EXT_mesh_gpu_instancing"}));
+  EXPECT_FALSE(doc.contains("extensionsRequired"));
+  ASSERT_EQ(doc["nodes"].size(), 3u);
+  ASSERT_EQ(doc["materials"].size(), 2u);
+  // Two loop meshes (one per diameter): 4 accessors each, then one TRANSLATION per node.
+  ASSERT_EQ(doc["accessors"].size(), 2u * 4u + 3u);
+  const std::string bin = out.str().substr(20 + readU32(out.str(), 12) + 8);
+  const std::vector<int> expectedCourses[3] = {{0, 3}, {1, 4}, {2}};
+  for (size_t g = 0; g < 3; ++g) {
+    const json& node = doc["nodes"][g];
+    const size_t accessor = node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"]
+                                ["TRANSLATION"].get<size_t>();
+    const json& a = doc["accessors"][accessor];
+    ASSERT_EQ(a["count"].get<size_t>(), 3 * expectedCourses[g].size()) << "node " << g;
+    const json& view = doc["bufferViews"][a["bufferView"].get<size_t>()];
+    size_t at = view["byteOffset"].get<size_t>();
+    for (const int i : expectedCourses[g]) {
+      for (int j = 0; j < 3; ++j) {
+        const Vec3 expected = (spec.origin + fabric.loopOffset(i, j)) * 0.001;
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t u = readU32(bin, at);
+          float f = 0.0F;
+          std::memcpy(&f, &u, 4);
+          EXPECT_NEAR(f, expected[k], 1e-7) << "node " << g << " loop (" << i << ", " << j << ")";
+          at += 4;
+        }
+      }
+    }
+  }
+  // Nodes 1 and 2 share the 0.15 mm loop mesh: the same POSITION accessor, other materials.
+  const auto primitiveOf = [&](size_t node) {
+    return doc["meshes"][doc["nodes"][node]["mesh"].get<size_t>()]["primitives"][0];
+  };
+  EXPECT_EQ(primitiveOf(1)["attributes"]["POSITION"], primitiveOf(2)["attributes"]["POSITION"]);
+  EXPECT_NE(primitiveOf(0)["attributes"]["POSITION"], primitiveOf(1)["attributes"]["POSITION"]);
+  EXPECT_NE(primitiveOf(1)["material"], primitiveOf(2)["material"]);
+  EXPECT_EQ(primitiveOf(0)["material"], primitiveOf(2)["material"]);
+}
+
+TEST(InstancedGlb, ValidAndReadByAssimpAsOneLoopPerNode) {
+  TempDir dir;
+  const Fabric fabric = stripedFabric(4, 5);
+  const fs::path path = dir.path() / "instanced.glb";
+  ExportOptions how;
+  how.instancing = true;
+  exportFabric(fabric, smallSweep(), path, how);
+  expectValidGltf(path);
+  // assimp 5.2 does not know EXT_mesh_gpu_instancing: it reads each node's loop once.
+  const TriangleMesh loop = sweepLoop(fabric, fabric.yarns()[0].diameter, smallSweep());
+  const ReadBack r = readWithAssimp(path, 0);
+  EXPECT_EQ(r.meshes, 2u);
+  EXPECT_EQ(r.vertices, 2 * loop.vertexCount());
+  EXPECT_EQ(r.faces, 2 * loop.triangleCount());
+  EXPECT_EQ(r.materialNames, (std::set<std::string>{"yarn_cc1a1a", "yarn_1a33b3"}));
+}
+
+// The target: a 100 × 100 fabric in under 64 bytes a loop, at the default sweep.
+TEST(InstancedGlb, UnderSixtyFourBytesALoopAtOneHundredSquare) {
+  FabricSpec spec;
+  spec.courses = spec.wales = 100;
+  const Fabric fabric(spec);
+  std::ostringstream out;
+  writeInstancedGlb(out, fabric, SweepOptions{});
+  const double perLoop = static_cast<double>(out.str().size()) / 10000.0;
+  EXPECT_LT(perLoop, 64.0) << out.str().size() << " bytes";
+  EXPECT_GT(perLoop, 12.0) << "a translation alone is 12 bytes";
+}
+
+TEST(InstancedGlb, OtherFormatsRefuseInstancing) {
+  TempDir dir;
+  ExportOptions how;
+  how.instancing = true;
+  for (const char* name : {"f.ply", "f.stl", "f.obj", "f.gltf"}) {
+    try {
+      exportFabric(stripedFabric(), smallSweep(), dir.path() / name, how);
+      ADD_FAILURE() << name << " did not throw";
+    } catch (const InvalidParameterError& e) {
+      EXPECT_EQ(e.field(), "instancing") << name;
+    }
+  }
+  EXPECT_TRUE(dir.entries().empty());
+}
+
+TEST(ExportCli, InstancingWritesAValidGlbAndStaysQuietOffATerminal) {
+  TempDir dir;
+  const fs::path path = dir.path() / "inst.glb";
+  const auto r = knitsim("export '" + path.string() + "' -m 20 -n 20 --instancing");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  expectValidGltf(path);
+  const auto bad = knitsim("export '" + (dir.path() / "f.ply").string() + "' --instancing");
+  EXPECT_EQ(bad.exitCode, 2) << bad.err;
+  EXPECT_NE(bad.err.find("instancing: "), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace knitsim

@@ -5,6 +5,7 @@
 
 #include "fabric_options.hpp"
 #include "knitsim/export.hpp"
+#include "progress.hpp"
 #include "sweep_options.hpp"
 
 namespace knitsim::cli {
@@ -15,6 +16,7 @@ struct ExportState {
   FabricOptions fabric;
   SweepCliOptions sweep;
   std::string output;
+  bool instancing = false;
 };
 
 }  // namespace
@@ -31,12 +33,20 @@ void addExportCommand(CLI::App& app, Action& action) {
   cmd.add_option("FILE", state->output,
                  "output file, written atomically; its extension picks the format")
       ->required();
+  cmd.add_flag("--instancing", state->instancing,
+               ".glb only: one loop mesh per yarn and one instance per loop "
+               "(EXT_mesh_gpu_instancing; about 12 bytes a loop); viewers without the extension "
+               "show one loop per yarn colour, and the fabric edges are open (no end caps)");
   cmd.callback([state, &action] {
     action = [state] {
       // The extension first, so a typo fails before the fabric is built.
       static_cast<void>(meshFormatFromPath(state->output));
       const Fabric fabric(state->fabric.resolve());
-      exportFabric(fabric, state->sweep.resolve(), state->output);
+      TerminalProgress progress("exporting");
+      ExportOptions how;
+      how.instancing = state->instancing;
+      how.progress = progress.callback();
+      exportFabric(fabric, state->sweep.resolve(), state->output, how);
     };
   });
 }

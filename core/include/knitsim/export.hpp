@@ -20,6 +20,7 @@
 
 #include "knitsim/fabric.hpp"
 #include "knitsim/mesh.hpp"
+#include "knitsim/progress.hpp"
 #include "knitsim/sweep.hpp"
 
 namespace knitsim {
@@ -99,10 +100,45 @@ void writeMeshFile(const std::filesystem::path& path, const MeshScene& scene);
 //! distinct yarn colour, named "yarn_<rrggbb>", in order of first use.
 [[nodiscard]] MeshScene fabricScene(const Fabric& fabric, std::vector<CourseMesh> courses);
 
-//! Sweeps the fabric (sweepFabric) and writes it with writeMeshFile. The extension and the folder
-//! are checked before the sweep, so a bad path fails at once. Throws what sweepFabric and
-//! writeMeshFile throw.
+//! The fabric as instances (glTF's EXT_mesh_gpu_instancing), for .glb: one loop mesh per distinct
+//! yarn diameter (sweepLoop, in metres), and per distinct diameter and colour one mesh (sharing
+//! that loop's accessors, with the colour's material "yarn_<rrggbb>") and one node whose
+//! TRANSLATION accessor holds the loops' offsets (origin + loopOffset), 12 bytes a loop. The
+//! extension is in extensionsUsed, not extensionsRequired: viewers without it open the file and
+//! draw one loop per node at the origin. The loops are open tubes (sweepLoop): the fabric edges
+//! have no end caps, unlike the flattened export.
+void writeInstancedGlb(std::ostream& out, const Fabric& fabric, const SweepOptions& options);
+
+//! How exportFabric writes.
+struct ExportOptions {
+  //! .glb only: writeInstancedGlb instead of one flattened mesh per course.
+  bool instancing = false;
+  //! Called as the file is written; the fraction is of the bytes of the file.
+  ProgressCallback progress;
+  //! Threads that sweep and encode courses (0: the hardware's); the calling thread writes.
+  unsigned workers = 0;
+};
+
+//! The fabric swept and written to `out` in `format`, course by course: the header counts come
+//! from the first course's mesh (every course has the same vertex and triangle counts), and the
+//! courses are swept and encoded by worker threads, in batches, a few batches ahead of the
+//! calling thread, which writes them in order. Memory stays at a few batches, whatever m. The
+//! bytes are those of the scene writers on fabricScene(fabric, sweepFabric(fabric, options)).
+//! PLY writes its face list from the first course's indices moved by each course's first vertex.
+//! GLB sweeps twice: once for the position bounds the JSON needs first, once to write. .gltf (a
+//! base64 text) and .obj need more: gltf is written from the whole scene in memory; OBJ is
+//! streamed, with its materials in `mtl` (may be null: then not written).
+//! Throws what sweepCourse throws, InvalidInputError past a format's limits (2³² PLY vertices, 2³²
+//! STL triangles, 4 GiB GLB), InvalidParameterError("instancing", ...) when instancing is asked
+//! for another format than .glb, and IoError when the stream fails.
+void writeFabric(std::ostream& out, const Fabric& fabric, const SweepOptions& options,
+                 MeshFormat format, const ExportOptions& exportOptions = {},
+                 std::ostream* mtl = nullptr, const std::string& mtlFileName = "");
+
+//! writeFabric to `path` in the format of its extension, atomically (OBJ with `<stem>.mtl`). The
+//! extension and the folder are checked before the sweep, so a bad path fails at once. Throws what
+//! writeFabric and AtomicFileWriter throw; a failure leaves no file behind.
 void exportFabric(const Fabric& fabric, const SweepOptions& options,
-                  const std::filesystem::path& path);
+                  const std::filesystem::path& path, const ExportOptions& exportOptions = {});
 
 }  // namespace knitsim

@@ -1,13 +1,21 @@
-// Picking a mesh format from a file name, checking a scene, and writing a scene to a file
-// atomically. The formats themselves live in write_<format>.cpp beside this file.
+// Picking a mesh format from a file name, checking a scene, writing a scene to a file atomically,
+// and the streaming fabric export: courses swept and encoded in parallel, written in order. The
+// formats themselves live in write_<format>.cpp beside this file.
 
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <thread>
 
 #include "knitsim/errors.hpp"
 #include "knitsim/export.hpp"
 #include "knitsim/io.hpp"
+#include "mesh_writing.hpp"
 
 namespace knitsim {
 
@@ -136,51 +144,369 @@ void writeMeshFile(const std::filesystem::path& path, const MeshScene& scene) {
   file.commit();
 }
 
-MeshScene fabricScene(const Fabric& fabric, std::vector<CourseMesh> courses) {
-  MeshScene scene;
-  // One material per distinct colour: yarns that differ only in diameter look the same.
+namespace {
+
+// Materials for a list of course yarns: one per distinct colour (yarns that differ only in
+// diameter look the same), named "yarn_<rrggbb>", in order of first use; unused ones dropped.
+struct MaterialAssignment {
+  std::vector<MeshMaterial> materials;
+  std::vector<std::uint32_t> ofCourse;  // parallel to the list given
+};
+
+MaterialAssignment assignMaterials(const Fabric& fabric,
+                                   const std::vector<std::pair<int, std::uint16_t>>& courseYarns) {
+  MaterialAssignment out;
   std::vector<std::uint32_t> materialOfYarn(fabric.yarns().size(), kNoMaterial);
-  for (std::size_t y = 0; y < fabric.yarns().size(); ++y) {
-    const Rgb& color = fabric.yarns()[y].color;
-    for (std::size_t k = 0; k < scene.materials.size(); ++k)
-      if (scene.materials[k].color == color) materialOfYarn[y] = static_cast<std::uint32_t>(k);
-    if (materialOfYarn[y] != kNoMaterial) continue;
-    materialOfYarn[y] = static_cast<std::uint32_t>(scene.materials.size());
-    std::string hex = toHex(color);
-    scene.materials.push_back({"yarn_" + hex.substr(hex.front() == '#' ? 1 : 0), color});
-  }
-  // Materials in order of first use by a course, the unused ones dropped.
-  std::vector<std::uint32_t> renumbered(scene.materials.size(), kNoMaterial);
-  std::vector<MeshMaterial> used;
-  scene.meshes.reserve(courses.size());
-  for (CourseMesh& course : courses) {
-    if (course.yarn >= fabric.yarns().size())
-      throw InvalidInputError("course " + std::to_string(course.course) + ": yarn " +
-                              std::to_string(course.yarn) + " of " +
-                              std::to_string(fabric.yarns().size()));
-    const std::uint32_t material = materialOfYarn[course.yarn];
-    if (renumbered[material] == kNoMaterial) {
-      renumbered[material] = static_cast<std::uint32_t>(used.size());
-      used.push_back(scene.materials[material]);
+  for (const auto& [course, yarn] : courseYarns) {
+    if (yarn >= fabric.yarns().size())
+      throw InvalidInputError("course " + std::to_string(course) + ": yarn " +
+                              std::to_string(yarn) + " of " + std::to_string(fabric.yarns().size()));
+    if (materialOfYarn[yarn] == kNoMaterial) {
+      const Rgb& color = fabric.yarns()[yarn].color;
+      const auto known = std::find_if(out.materials.begin(), out.materials.end(),
+                                      [&](const MeshMaterial& m) { return m.color == color; });
+      materialOfYarn[yarn] = static_cast<std::uint32_t>(known - out.materials.begin());
+      if (known == out.materials.end()) {
+        std::string hex = toHex(color);
+        out.materials.push_back({"yarn_" + hex.substr(hex.front() == '#' ? 1 : 0), color});
+      }
     }
-    scene.meshes.push_back({"course_" + std::to_string(course.course), std::move(course.mesh),
-                            renumbered[material]});
+    out.ofCourse.push_back(materialOfYarn[yarn]);
   }
-  scene.materials = std::move(used);
+  return out;
+}
+
+// Runs produce(k) for k in [0, jobs) on `workers` threads, at most `window` jobs ahead of the
+// consumer, and hands each result to consume(k, result) on the calling thread in order of k. The
+// first exception, from either side, stops the rest and is rethrown here.
+template <class Result>
+void orderedPipeline(std::size_t jobs, unsigned workers, std::size_t window,
+                     const std::function<Result(std::size_t)>& produce,
+                     const std::function<void(std::size_t, Result&)>& consume) {
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::vector<std::optional<Result>> results(jobs);
+  std::size_t next = 0;
+  std::size_t consumed = 0;
+  bool stop = false;
+  std::exception_ptr error;
+  const auto fail = [&](std::exception_ptr e) {
+    const std::lock_guard lock(mutex);
+    if (!error) error = std::move(e);
+    stop = true;
+    changed.notify_all();
+  };
+  const auto work = [&] {
+    for (;;) {
+      std::size_t k = 0;
+      {
+        std::unique_lock lock(mutex);
+        changed.wait(lock, [&] { return stop || next >= jobs || next < consumed + window; });
+        if (stop || next >= jobs) return;
+        k = next++;
+      }
+      try {
+        Result r = produce(k);
+        const std::lock_guard lock(mutex);
+        results[k] = std::move(r);
+        changed.notify_all();
+      } catch (...) {
+        fail(std::current_exception());
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (unsigned t = 0; t < workers; ++t) threads.emplace_back(work);
+  for (std::size_t k = 0; k < jobs; ++k) {
+    Result r;
+    {
+      std::unique_lock lock(mutex);
+      changed.wait(lock, [&] { return stop || results[k].has_value(); });
+      if (!results[k].has_value()) break;
+      r = std::move(*results[k]);
+      results[k].reset();
+    }
+    try {
+      consume(k, r);
+    } catch (...) {
+      fail(std::current_exception());
+      break;
+    }
+    const std::lock_guard lock(mutex);
+    consumed = k + 1;
+    changed.notify_all();
+  }
+  for (std::thread& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+// Courses [first, first + count) of a job.
+struct CourseRange {
+  int first;
+  int count;
+};
+
+// What the streaming export knows before it starts: the first course's mesh gives every course's
+// counts and (for PLY) the face list.
+class CourseStream {
+ public:
+  CourseStream(const Fabric& fabric, const SweepOptions& options, const ExportOptions& how,
+               std::size_t bytesPerVertex)
+      : fabric_(fabric), options_(options), first_(sweepCourse(fabric, 0, options)) {
+    std::vector<std::pair<int, std::uint16_t>> yarns;
+    for (int i = 0; i < fabric.courses(); ++i) yarns.emplace_back(i, fabric.stitch(i, 0).yarn);
+    materials_ = assignMaterials(fabric, yarns);
+    const unsigned hardware = std::max(1U, std::thread::hardware_concurrency());
+    workers_ = how.workers > 0 ? how.workers : hardware;
+    // Jobs of about 4 MiB: few enough hand-overs, small enough that a few in flight stay small.
+    const std::size_t courseBytes = std::max<std::size_t>(1, bytesPerVertex * vertices());
+    perJob_ = static_cast<int>(std::clamp<std::size_t>((std::size_t{4} << 20) / courseBytes, 1,
+                                                       static_cast<std::size_t>(fabric.courses())));
+    progress_ = how.progress;
+  }
+
+  [[nodiscard]] std::size_t courses() const { return static_cast<std::size_t>(fabric_.courses()); }
+  [[nodiscard]] std::size_t vertices() const { return first_.vertexCount(); }
+  [[nodiscard]] std::size_t triangles() const { return first_.triangleCount(); }
+  [[nodiscard]] const std::vector<std::uint32_t>& firstIndices() const { return first_.indices; }
+  [[nodiscard]] const MaterialAssignment& materials() const { return materials_; }
+  [[nodiscard]] const Rgb& color(int course) const {
+    return materials_.materials[materials_.ofCourse[static_cast<std::size_t>(course)]].color;
+  }
+  [[nodiscard]] std::uint32_t material(int course) const {
+    return materials_.ofCourse[static_cast<std::size_t>(course)];
+  }
+  //! How many passes over the courses progress is split into.
+  void setPasses(int passes) { passes_ = passes; }
+
+  //! The course's mesh, checked like MeshScene::validate and against the first course's counts.
+  [[nodiscard]] TriangleMesh course(int i) const {
+    if (i == 0) return first_;
+    TriangleMesh m = sweepCourse(fabric_, i, options_);
+    if (m.vertexCount() != vertices() || m.indices != first_.indices)
+      throw Error("course " + std::to_string(i) + " does not have course 0's topology");
+    return m;
+  }
+
+  //! One pass: produce(range) on the workers, consume(bytes) here in course order.
+  template <class Result>
+  void pass(const std::function<Result(CourseRange)>& produce,
+            const std::function<void(Result&)>& consume) {
+    const int m = fabric_.courses();
+    const std::size_t jobs = static_cast<std::size_t>((m + perJob_ - 1) / perJob_);
+    const auto range = [&](std::size_t k) {
+      const int first = static_cast<int>(k) * perJob_;
+      return CourseRange{first, std::min(perJob_, m - first)};
+    };
+    orderedPipeline<Result>(
+        jobs, workers_, 2 * std::size_t{workers_} + 2,
+        [&](std::size_t k) { return produce(range(k)); },
+        [&](std::size_t k, Result& r) {
+          consume(r);
+          report((static_cast<double>(k) + 1.0) / static_cast<double>(jobs));
+        });
+    ++passDone_;
+  }
+
+  void report(double fractionOfPass) const {
+    if (progress_)
+      progress_((static_cast<double>(passDone_) + fractionOfPass) / static_cast<double>(passes_));
+  }
+
+ private:
+  const Fabric& fabric_;
+  const SweepOptions& options_;
+  TriangleMesh first_;
+  MaterialAssignment materials_;
+  unsigned workers_ = 1;
+  int perJob_ = 1;
+  int passes_ = 1;
+  int passDone_ = 0;
+  ProgressCallback progress_;
+};
+
+std::string courseName(int i) { return "course_" + std::to_string(i); }
+
+void streamPly(std::ostream& out, CourseStream& s) {
+  const std::size_t v = s.vertices();
+  const std::size_t total = v * s.courses();
+  io_detail::ChunkedOutput file(out);
+  file.write(io_detail::plyHeader(total, s.triangles() * s.courses()));
+  s.setPasses(2);
+  s.pass<std::string>(
+      [&](CourseRange r) {
+        std::string bytes;
+        bytes.reserve(io_detail::kPlyVertexBytes * v * static_cast<std::size_t>(r.count));
+        for (int i = r.first; i < r.first + r.count; ++i)
+          io_detail::appendPlyVertices(bytes, s.course(i), s.color(i));
+        return bytes;
+      },
+      [&](std::string& bytes) { file.write(bytes); });
+  // Every course's faces are the first course's, moved by the course's first vertex.
+  s.pass<std::string>(
+      [&](CourseRange r) {
+        std::string bytes;
+        bytes.reserve(io_detail::kPlyFaceBytes * s.triangles() * static_cast<std::size_t>(r.count));
+        for (int i = r.first; i < r.first + r.count; ++i)
+          io_detail::appendPlyFaces(bytes, s.firstIndices(),
+                                    static_cast<std::uint32_t>(v * static_cast<std::size_t>(i)));
+        return bytes;
+      },
+      [&](std::string& bytes) { file.write(bytes); });
+  file.finish();
+}
+
+void streamStl(std::ostream& out, CourseStream& s) {
+  const std::size_t triangles = s.triangles() * s.courses();
+  if (triangles > std::numeric_limits<std::uint32_t>::max())
+    throw InvalidInputError("STL: " + std::to_string(triangles) +
+                            " triangles do not fit the 32-bit triangle count");
+  io_detail::ChunkedOutput file(out);
+  file.write(io_detail::stlHeader(static_cast<std::uint32_t>(triangles)));
+  s.pass<std::string>(
+      [&](CourseRange r) {
+        std::string bytes;
+        bytes.reserve(io_detail::kStlTriangleBytes * s.triangles() * static_cast<std::size_t>(r.count));
+        for (int i = r.first; i < r.first + r.count; ++i)
+          io_detail::appendStlTriangles(bytes, s.course(i));
+        return bytes;
+      },
+      [&](std::string& bytes) { file.write(bytes); });
+  file.finish();
+}
+
+void streamObj(std::ostream& out, CourseStream& s, std::ostream* mtl, const std::string& mtlName) {
+  io_detail::ChunkedOutput file(out);
+  file.write(io_detail::objHeader(mtlName));
+  s.pass<std::string>(
+      [&](CourseRange r) {
+        std::string text;
+        for (int i = r.first; i < r.first + r.count; ++i)
+          io_detail::appendObjMesh(text, s.course(i), courseName(i),
+                                   s.materials().materials[s.material(i)].name,
+                                   1 + s.vertices() * static_cast<std::size_t>(i));
+        return text;
+      },
+      [&](std::string& text) { file.write(text); });
+  file.finish();
+  if (mtl != nullptr) writeMtl(*mtl, MeshScene{s.materials().materials, {}});
+}
+
+void streamGlb(std::ostream& out, CourseStream& s) {
+  using io_detail::GltfMeshLayout;
+  const std::size_t meshBytes = io_detail::gltfMeshBytes(s.vertices(), 3 * s.triangles());
+  if (meshBytes * s.courses() > std::numeric_limits<std::uint32_t>::max())
+    throw InvalidInputError("GLB: " + std::to_string(meshBytes * s.courses()) +
+                            " bytes of meshes pass glTF's 4 GiB limit; write .ply or .obj "
+                            "instead, or --instancing");
+  // The JSON comes first and holds every course's bounds: one pass for them, one to write.
+  s.setPasses(2);
+  std::vector<GltfMeshLayout> layouts;
+  s.pass<std::vector<GltfMeshLayout>>(
+      [&](CourseRange r) {
+        std::vector<GltfMeshLayout> part;
+        for (int i = r.first; i < r.first + r.count; ++i)
+          part.push_back(io_detail::gltfMeshLayout(s.course(i), courseName(i), s.material(i)));
+        return part;
+      },
+      [&](std::vector<GltfMeshLayout>& part) {
+        for (GltfMeshLayout& l : part) layouts.push_back(std::move(l));
+      });
+  io_detail::ChunkedOutput file(out);
+  file.write(io_detail::glbPrologue(io_detail::gltfDocument(s.materials().materials, layouts),
+                                    meshBytes * s.courses()));
+  s.pass<std::string>(
+      [&](CourseRange r) {
+        std::string bytes;
+        bytes.reserve(meshBytes * static_cast<std::size_t>(r.count));
+        for (int i = r.first; i < r.first + r.count; ++i)
+          io_detail::appendGltfMesh(bytes, s.course(i));
+        return bytes;
+      },
+      [&](std::string& bytes) { file.write(bytes); });
+  file.finish();
+}
+
+std::size_t bytesPerVertex(MeshFormat format) {
+  switch (format) {
+    case MeshFormat::Ply: return io_detail::kPlyVertexBytes;
+    case MeshFormat::Stl: return 50;  // about one triangle's worth: two triangles a vertex
+    case MeshFormat::Obj: return 150;
+    case MeshFormat::Glb:
+    case MeshFormat::Gltf: return 32;
+  }
+  return 32;
+}
+
+}  // namespace
+
+MeshScene fabricScene(const Fabric& fabric, std::vector<CourseMesh> courses) {
+  std::vector<std::pair<int, std::uint16_t>> yarns;
+  yarns.reserve(courses.size());
+  for (const CourseMesh& course : courses) yarns.emplace_back(course.course, course.yarn);
+  MaterialAssignment assigned = assignMaterials(fabric, yarns);
+  MeshScene scene;
+  scene.materials = std::move(assigned.materials);
+  scene.meshes.reserve(courses.size());
+  for (std::size_t k = 0; k < courses.size(); ++k)
+    scene.meshes.push_back({courseName(courses[k].course), std::move(courses[k].mesh),
+                            assigned.ofCourse[k]});
   return scene;
 }
 
-void exportFabric(const Fabric& fabric, const SweepOptions& options,
-                  const std::filesystem::path& path) {
-  // Fail on a bad extension or a missing folder before the sweep, not after it.
-  static_cast<void>(meshFormatFromPath(path));
+void writeFabric(std::ostream& out, const Fabric& fabric, const SweepOptions& options,
+                 MeshFormat format, const ExportOptions& how, std::ostream* mtl,
+                 const std::string& mtlFileName) {
   options.validate();
-  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
-  std::error_code ec;
-  if (!std::filesystem::is_directory(folder, ec))
-    throw IoError("cannot write '" + path.string() + "': folder '" + folder.string() +
-                  "' does not exist");
-  writeMeshFile(path, fabricScene(fabric, sweepFabric(fabric, options)));
+  if (how.instancing) {
+    if (format != MeshFormat::Glb)
+      throw InvalidParameterError("instancing", "instances are written to .glb only, not " +
+                                                    std::string(meshFormatExtension(format)));
+    writeInstancedGlb(out, fabric, options);
+    if (how.progress) how.progress(1.0);
+    return;
+  }
+  if (format == MeshFormat::Gltf) {
+    // Base64 text: written from the scene in memory (a .glb streams).
+    writeGltf(out, fabricScene(fabric, sweepFabric(fabric, options)));
+    if (how.progress) how.progress(1.0);
+    return;
+  }
+  CourseStream stream(fabric, options, how, bytesPerVertex(format));
+  switch (format) {
+    case MeshFormat::Ply: streamPly(out, stream); break;
+    case MeshFormat::Stl: streamStl(out, stream); break;
+    case MeshFormat::Obj: streamObj(out, stream, mtl, mtlFileName); break;
+    case MeshFormat::Glb: streamGlb(out, stream); break;
+    case MeshFormat::Gltf: break;
+  }
+}
+
+void exportFabric(const Fabric& fabric, const SweepOptions& options,
+                  const std::filesystem::path& path, const ExportOptions& how) {
+  // Fail on a bad extension or a missing folder before the sweep, not after it.
+  const MeshFormat format = meshFormatFromPath(path);
+  options.validate();
+  if (how.instancing && format != MeshFormat::Glb)
+    throw InvalidParameterError("instancing", "instances are written to .glb only, not '" +
+                                                  path.string() + "'");
+  AtomicFileWriter file(path);
+  if (format != MeshFormat::Obj) {
+    writeFabric(file.stream(), fabric, options, format, how);
+    file.commit();
+    return;
+  }
+  std::filesystem::path mtlPath = path;
+  mtlPath.replace_extension(".mtl");
+  AtomicFileWriter mtl(mtlPath);
+  writeFabric(file.stream(), fabric, options, format, how, &mtl.stream(),
+              mtlPath.filename().string());
+  // Both complete before either moves into place: a failed OBJ leaves no lone MTL.
+  file.stream().flush();
+  if (!file.stream()) throw IoError("writing '" + path.string() + "' failed (disk full?)");
+  mtl.commit();
+  file.commit();
 }
 
 }  // namespace knitsim

@@ -1,65 +1,86 @@
 #pragma once
-// What the mesh writers share: little-endian binary output through a buffer, colour conversion
-// and the unit normal a writer puts in the file. Private to core/src/io.
+// What the mesh writers share: encoders that append one mesh's part of a file to a byte string
+// (memcpy of little-endian values into a buffer grown once per mesh, no per-value stream calls),
+// colour conversion and the unit normal a writer puts in the file. The scene writers and the
+// streaming fabric export (export.cpp) use the same encoders, so both give the same bytes. Private
+// to core/src/io.
 
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <ostream>
+#include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "knitsim/errors.hpp"
 #include "knitsim/export.hpp"
 
 namespace knitsim::io_detail {
 
-//! Appends a little-endian uint32 to a byte string.
-inline void appendU32(std::string& bytes, std::uint32_t v) {
-  for (int shift = 0; shift < 32; shift += 8)
-    bytes.push_back(static_cast<char>(static_cast<unsigned char>((v >> shift) & 0xFFu)));
+// The encoders copy floats and integers as they sit in memory: the formats are little-endian.
+static_assert(std::endian::native == std::endian::little,
+              "the binary mesh encoders assume a little-endian host");
+
+//! Grows `out` by n bytes and returns where they start.
+inline char* grow(std::string& out, std::size_t n) {
+  const std::size_t at = out.size();
+  out.resize(at + n);
+  return out.data() + at;
 }
-inline void appendF32(std::string& bytes, float v) { appendU32(bytes, std::bit_cast<std::uint32_t>(v)); }
+inline char* put(char* p, float v) {
+  std::memcpy(p, &v, 4);
+  return p + 4;
+}
+inline char* put(char* p, std::uint32_t v) {
+  std::memcpy(p, &v, 4);
+  return p + 4;
+}
+inline char* put(char* p, const Vec3f& v) {
+  std::memcpy(p, v.data(), 12);
+  return p + 12;
+}
 
-//! Appends little-endian values to a byte buffer and hands it to the stream in large pieces.
-class BinaryWriter {
+//! Appends a little-endian uint32 or float to a byte string.
+inline void appendU32(std::string& bytes, std::uint32_t v) { put(grow(bytes, 4), v); }
+inline void appendF32(std::string& bytes, float v) { put(grow(bytes, 4), v); }
+
+//! Collects bytes and hands them to the stream in large pieces.
+class ChunkedOutput {
  public:
-  explicit BinaryWriter(std::ostream& out) : out_(out) { buffer_.reserve(kFlushSize + 64); }
-  BinaryWriter(const BinaryWriter&) = delete;
-  BinaryWriter& operator=(const BinaryWriter&) = delete;
-
-  void u8(std::uint8_t v) {
-    buffer_.push_back(static_cast<char>(v));
-    maybeFlush();
+  explicit ChunkedOutput(std::ostream& out) : out_(out) { buffer_.reserve(2 * kFlushSize); }
+  ChunkedOutput(const ChunkedOutput&) = delete;
+  ChunkedOutput& operator=(const ChunkedOutput&) = delete;
+  //! The buffer to append to; call maybeFlush() after each piece.
+  [[nodiscard]] std::string& buffer() noexcept { return buffer_; }
+  void maybeFlush() {
+    if (buffer_.size() >= kFlushSize) flush();
   }
-  void u16(std::uint16_t v) {
-    put(v & 0xFFu);
-    put(v >> 8);
-    maybeFlush();
-  }
-  void u32(std::uint32_t v) {
-    for (int shift = 0; shift < 32; shift += 8) put((v >> shift) & 0xFFu);
-    maybeFlush();
-  }
-  void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
-  void bytes(std::string_view s) {
-    buffer_.append(s);
-    maybeFlush();
+  //! Writes `bytes` (after what is buffered) straight to the stream.
+  void write(std::string_view bytes) {
+    flush();
+    out_.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!out_) throw IoError("writing the mesh failed");
   }
   //! Writes what is buffered; throws IoError if the stream has failed.
   void finish() {
-    out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
-    buffer_.clear();
+    flush();
+    out_.flush();
     if (!out_) throw IoError("writing the mesh failed");
   }
 
  private:
-  static constexpr std::size_t kFlushSize = std::size_t{1} << 20;
-  void put(unsigned v) { buffer_.push_back(static_cast<char>(static_cast<unsigned char>(v))); }
-  void maybeFlush() {
-    if (buffer_.size() >= kFlushSize) finish();
+  static constexpr std::size_t kFlushSize = std::size_t{1} << 22;
+  void flush() {
+    out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    buffer_.clear();
+    if (!out_) throw IoError("writing the mesh failed");
   }
-
   std::ostream& out_;
   std::string buffer_;
 };
@@ -80,5 +101,63 @@ inline Vec3f unitNormal(const Vec3f& n) {
   const Eigen::Vector3d d = n.cast<double>();
   return (d / d.norm()).cast<float>();
 }
+
+// --- PLY ----------------------------------------------------------------------------------------
+
+inline constexpr std::size_t kPlyVertexBytes = 27;  // 6 floats, 3 colour bytes
+inline constexpr std::size_t kPlyFaceBytes = 13;    // count byte, 3 uint indices
+
+//! The header for one vertex list and one face list.
+std::string plyHeader(std::size_t vertexCount, std::size_t faceCount);
+//! x y z nx ny nz red green blue per vertex.
+void appendPlyVertices(std::string& out, const TriangleMesh& mesh, const Rgb& color);
+//! `3 a b c` per triangle, indices moved by `base`.
+void appendPlyFaces(std::string& out, std::span<const std::uint32_t> indices, std::uint32_t base);
+
+// --- STL ----------------------------------------------------------------------------------------
+
+inline constexpr std::size_t kStlHeaderBytes = 84;
+inline constexpr std::size_t kStlTriangleBytes = 50;
+
+//! The 80-byte header and the triangle count.
+std::string stlHeader(std::uint32_t triangleCount);
+//! Facet normal, three corners and the attribute word per triangle.
+void appendStlTriangles(std::string& out, const TriangleMesh& mesh);
+
+// --- OBJ ----------------------------------------------------------------------------------------
+
+//! The comment line and `mtllib`.
+std::string objHeader(const std::string& mtlFileName);
+//! `o`, v, vt, vn per vertex, `usemtl` and faces whose 1-based indices start at `base`.
+void appendObjMesh(std::string& out, const TriangleMesh& mesh, std::string_view name,
+                   std::string_view material, std::uint64_t base);
+
+// --- glTF ---------------------------------------------------------------------------------------
+
+//! What the JSON of one mesh needs: its sizes and the bounds of its positions in metres.
+struct GltfMeshLayout {
+  std::string name;
+  std::uint32_t material = 0;
+  std::size_t vertexCount = 0;
+  std::size_t indexCount = 0;
+  Vec3f min;
+  Vec3f max;
+};
+
+//! Bytes appendGltfMesh adds: positions, normals, uvs (32 per vertex) and indices (4 each).
+inline std::size_t gltfMeshBytes(std::size_t vertexCount, std::size_t indexCount) {
+  return 32 * vertexCount + 4 * indexCount;
+}
+//! The layout of one mesh: sizes and the exact float bounds of its positions in metres.
+GltfMeshLayout gltfMeshLayout(const TriangleMesh& mesh, std::string name, std::uint32_t material);
+//! Positions in metres, unit normals, uvs with v from the top, then uint32 indices.
+void appendGltfMesh(std::string& out, const TriangleMesh& mesh);
+//! The document for meshes laid out one after another in buffer 0 (appendGltfMesh's order), one
+//! node each; no "buffers" entry when the buffer is empty.
+nlohmann::json gltfDocument(const std::vector<MeshMaterial>& materials,
+                            const std::vector<GltfMeshLayout>& meshes);
+//! The GLB header, the padded JSON chunk and, when binBytes > 0, the BIN chunk's header; the BIN
+//! bytes follow (binBytes must be a multiple of 4). Throws InvalidInputError past 4 GiB.
+std::string glbPrologue(const nlohmann::json& document, std::size_t binBytes);
 
 }  // namespace knitsim::io_detail

@@ -2,6 +2,7 @@
 // URI). One buffer; per mesh four tightly packed buffer views (positions, normals, uvs, indices),
 // each a multiple of 4 bytes long, so every view and accessor starts 4-byte aligned.
 
+#include <algorithm>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <ostream>
@@ -27,109 +28,85 @@ constexpr std::uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr std::uint32_t kGlbJsonChunk = 0x4E4F534A;  // "JSON"
 constexpr std::uint32_t kGlbBinChunk = 0x004E4942;   // "BIN\0"
 
-struct GltfAsset {
-  json document;
-  std::string buffer;  // the bytes of buffers[0]
+// The accessors of one mesh's arrays.
+struct MeshAccessors {
+  std::size_t position;
+  std::size_t normal;
+  std::size_t texcoord;
+  std::size_t indices;
 };
 
-// Appends one buffer view over the bytes added to the buffer since `begin`; returns its index.
-std::size_t addBufferView(GltfAsset& asset, std::size_t begin, int target) {
-  json& views = asset.document["bufferViews"];
-  views.push_back({{"buffer", 0},
-                   {"byteOffset", begin},
-                   {"byteLength", asset.buffer.size() - begin},
-                   {"target", target}});
+// Appends one buffer view of `length` bytes at `offset` and moves offset past it; returns its
+// index. target < 0: no target (instance attributes are not vertex arrays).
+std::size_t addBufferView(json& doc, std::size_t& offset, std::size_t length, int target) {
+  json view = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", length}};
+  if (target >= 0) view["target"] = target;
+  json& views = doc["bufferViews"];
+  views.push_back(std::move(view));
+  offset += length;
   return views.size() - 1;
 }
 
-std::size_t addAccessor(GltfAsset& asset, json accessor) {
-  json& accessors = asset.document["accessors"];
+std::size_t addAccessor(json& doc, json accessor) {
+  json& accessors = doc["accessors"];
   accessors.push_back(std::move(accessor));
   return accessors.size() - 1;
 }
 
-// Encodes a mesh's arrays the way glTF wants them: metres, unit normals, v from the top. Each
-// array's length is a multiple of 4 bytes, so the next one starts aligned.
-void addMesh(GltfAsset& asset, const SceneMesh& part) {
-  const TriangleMesh& m = part.mesh;
-  std::string& bin = asset.buffer;
+json vec3(const Vec3f& v) { return json::array({v.x(), v.y(), v.z()}); }
 
-  Vec3f lo = Vec3f::Constant(std::numeric_limits<float>::infinity());
-  Vec3f hi = -lo;
-  const std::size_t positionsAt = bin.size();
-  for (const Vec3f& position : m.positions) {
-    const Vec3f p = (position.cast<double>() * kGltfMetresPerMillimetre).cast<float>();
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-    for (int k = 0; k < 3; ++k) io_detail::appendF32(bin, p[k]);
-  }
-  const std::size_t positionView = addBufferView(asset, positionsAt, kArrayBuffer);
-  const std::size_t normalsAt = bin.size();
-  for (const Vec3f& normal : m.normals) {
-    const Vec3f n = io_detail::unitNormal(normal);
-    for (int k = 0; k < 3; ++k) io_detail::appendF32(bin, n[k]);
-  }
-  const std::size_t normalView = addBufferView(asset, normalsAt, kArrayBuffer);
-  const std::size_t uvsAt = bin.size();
-  for (const Vec2f& uv : m.uvs) {
-    io_detail::appendF32(bin, uv.x());
-    io_detail::appendF32(bin, 1.0F - uv.y());
-  }
-  const std::size_t uvView = addBufferView(asset, uvsAt, kArrayBuffer);
-  const std::size_t indicesAt = bin.size();
-  for (const std::uint32_t i : m.indices) io_detail::appendU32(bin, i);
-  const std::size_t indexView = addBufferView(asset, indicesAt, kElementArrayBuffer);
-
-  const std::size_t count = m.vertexCount();
-  const auto vec3 = [](const Vec3f& v) { return json::array({v.x(), v.y(), v.z()}); };
-  const std::size_t position =
-      addAccessor(asset, {{"bufferView", positionView},
-                          {"componentType", kFloat},
-                          {"count", count},
-                          {"type", "VEC3"},
-                          {"min", vec3(lo)},
-                          {"max", vec3(hi)}});
-  const std::size_t normal =
-      addAccessor(asset, {{"bufferView", normalView},
-                          {"componentType", kFloat},
-                          {"count", count},
-                          {"type", "VEC3"}});
-  const std::size_t texcoord =
-      addAccessor(asset, {{"bufferView", uvView},
-                          {"componentType", kFloat},
-                          {"count", count},
-                          {"type", "VEC2"}});
-  const std::size_t index = addAccessor(
-      asset, {{"bufferView", indexView},
-              {"componentType", kUnsignedInt},
-              {"count", m.indices.size()},
-              {"type", "SCALAR"}});
-
-  json& meshes = asset.document["meshes"];
-  meshes.push_back(
-      {{"name", part.name},
-       {"primitives", json::array({{{"attributes", {{"POSITION", position},
-                                                    {"NORMAL", normal},
-                                                    {"TEXCOORD_0", texcoord}}},
-                                    {"indices", index},
-                                    {"material", part.material},
-                                    {"mode", kTriangles}}})}});
-  json& nodes = asset.document["nodes"];
-  nodes.push_back({{"name", part.name}, {"mesh", meshes.size() - 1}});
-  asset.document["scenes"][0]["nodes"].push_back(nodes.size() - 1);
+// Views and accessors for a mesh whose arrays (appendGltfMesh) start at `offset`. Each array's
+// length is a multiple of 4 bytes, so the next one starts aligned.
+MeshAccessors addMeshData(json& doc, const io_detail::GltfMeshLayout& m, std::size_t& offset) {
+  const std::size_t v = m.vertexCount;
+  const std::size_t positionView = addBufferView(doc, offset, 12 * v, kArrayBuffer);
+  const std::size_t normalView = addBufferView(doc, offset, 12 * v, kArrayBuffer);
+  const std::size_t uvView = addBufferView(doc, offset, 8 * v, kArrayBuffer);
+  const std::size_t indexView = addBufferView(doc, offset, 4 * m.indexCount, kElementArrayBuffer);
+  MeshAccessors a{};
+  a.position = addAccessor(doc, {{"bufferView", positionView},
+                                 {"componentType", kFloat},
+                                 {"count", v},
+                                 {"type", "VEC3"},
+                                 {"min", vec3(m.min)},
+                                 {"max", vec3(m.max)}});
+  a.normal = addAccessor(
+      doc, {{"bufferView", normalView}, {"componentType", kFloat}, {"count", v}, {"type", "VEC3"}});
+  a.texcoord = addAccessor(
+      doc, {{"bufferView", uvView}, {"componentType", kFloat}, {"count", v}, {"type", "VEC2"}});
+  a.indices = addAccessor(doc, {{"bufferView", indexView},
+                                {"componentType", kUnsignedInt},
+                                {"count", m.indexCount},
+                                {"type", "SCALAR"}});
+  return a;
 }
 
-GltfAsset buildAsset(const MeshScene& scene) {
-  scene.validate();
-  GltfAsset asset;
-  json& doc = asset.document;
+json primitive(const MeshAccessors& a, std::uint32_t material) {
+  return {{"attributes",
+           {{"POSITION", a.position}, {"NORMAL", a.normal}, {"TEXCOORD_0", a.texcoord}}},
+          {"indices", a.indices},
+          {"material", material},
+          {"mode", kTriangles}};
+}
+
+// Appends a node to the scene; returns its index.
+std::size_t addNode(json& doc, json node) {
+  json& nodes = doc["nodes"];
+  nodes.push_back(std::move(node));
+  doc["scenes"][0]["nodes"].push_back(nodes.size() - 1);
+  return nodes.size() - 1;
+}
+
+// asset, scene and materials: what every knitsim glTF starts with.
+json documentStart(const std::vector<MeshMaterial>& materialList) {
+  json doc;
   doc["asset"] = {{"version", "2.0"},
                   {"generator", "knitsim"},
                   {"extras", {{"units", "metres (the model's millimetres times 0.001)"}}}};
   doc["scene"] = 0;
   doc["scenes"] = json::array({{{"name", "fabric"}, {"nodes", json::array()}}});
   json materials = json::array();
-  for (const MeshMaterial& material : scene.materials) {
+  for (const MeshMaterial& material : materialList) {
     const Rgb& c = material.color;
     materials.push_back(
         {{"name", material.name},
@@ -141,12 +118,12 @@ GltfAsset buildAsset(const MeshScene& scene) {
            {"roughnessFactor", 0.9}}}});
   }
   if (!materials.empty()) doc["materials"] = std::move(materials);
-  asset.buffer.reserve(scene.vertexCount() * 32 + scene.triangleCount() * 12);
-  for (const SceneMesh& part : scene.meshes)
-    if (part.mesh.triangleCount() > 0) addMesh(asset, part);
-  // A glTF buffer must not be empty: a scene without triangles has none.
-  if (!asset.buffer.empty()) doc["buffers"] = json::array({{{"byteLength", asset.buffer.size()}}});
-  return asset;
+  return doc;
+}
+
+// A glTF buffer must not be empty: a scene without triangles has none.
+void setBufferLength(json& doc, std::size_t bytes) {
+  if (bytes > 0) doc["buffers"] = json::array({{{"byteLength", bytes}}});
 }
 
 std::string base64(const std::string& bytes) {
@@ -177,32 +154,113 @@ std::size_t paddedTo4(std::size_t n) { return (n + 3) / 4 * 4; }
 
 }  // namespace
 
-void writeGlb(std::ostream& out, const MeshScene& scene) {
-  GltfAsset asset = buildAsset(scene);
+namespace io_detail {
+
+GltfMeshLayout gltfMeshLayout(const TriangleMesh& mesh, std::string name, std::uint32_t material) {
+  GltfMeshLayout layout{std::move(name), material, mesh.vertexCount(), mesh.indices.size(),
+                        Vec3f::Constant(std::numeric_limits<float>::infinity()),
+                        Vec3f::Constant(-std::numeric_limits<float>::infinity())};
+  // The bounds of exactly the floats appendGltfMesh writes: the validator compares them.
+  for (const Vec3f& position : mesh.positions) {
+    const Vec3f p = (position.cast<double>() * kGltfMetresPerMillimetre).cast<float>();
+    layout.min = layout.min.cwiseMin(p);
+    layout.max = layout.max.cwiseMax(p);
+  }
+  return layout;
+}
+
+void appendGltfMesh(std::string& out, const TriangleMesh& m) {
+  char* p = grow(out, gltfMeshBytes(m.vertexCount(), m.indices.size()));
+  for (const Vec3f& position : m.positions)
+    p = put(p, Vec3f((position.cast<double>() * kGltfMetresPerMillimetre).cast<float>()));
+  for (const Vec3f& normal : m.normals) p = put(p, unitNormal(normal));
+  for (const Vec2f& uv : m.uvs) {
+    p = put(p, uv.x());
+    p = put(p, 1.0F - uv.y());
+  }
+  if (!m.indices.empty()) std::memcpy(p, m.indices.data(), 4 * m.indices.size());
+}
+
+json gltfDocument(const std::vector<MeshMaterial>& materials,
+                  const std::vector<GltfMeshLayout>& meshes) {
+  json doc = documentStart(materials);
+  std::size_t offset = 0;
+  for (const GltfMeshLayout& m : meshes) {
+    const MeshAccessors a = addMeshData(doc, m, offset);
+    json& list = doc["meshes"];
+    list.push_back({{"name", m.name}, {"primitives", json::array({primitive(a, m.material)})}});
+    addNode(doc, {{"name", m.name}, {"mesh", list.size() - 1}});
+  }
+  setBufferLength(doc, offset);
+  return doc;
+}
+
+std::string glbPrologue(const json& document, std::size_t binBytes) {
   // Names that are not UTF-8 get U+FFFD rather than failing the export.
-  std::string text = asset.document.dump(-1, ' ', false, json::error_handler_t::replace);
+  std::string text = document.dump(-1, ' ', false, json::error_handler_t::replace);
   text.resize(paddedTo4(text.size()), ' ');
-  std::string& bin = asset.buffer;
-  bin.resize(paddedTo4(bin.size()), '\0');
-  const std::size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
+  const std::size_t total = 12 + 8 + text.size() + (binBytes == 0 ? 0 : 8 + binBytes);
   if (total > std::numeric_limits<std::uint32_t>::max())
     throw InvalidInputError("GLB: " + std::to_string(total) +
-                            " bytes pass glTF's 4 GiB limit; write .ply or .obj instead");
-
-  io_detail::BinaryWriter glb(out);
-  glb.u32(kGlbMagic);
-  glb.u32(2);
-  glb.u32(static_cast<std::uint32_t>(total));
-  glb.u32(static_cast<std::uint32_t>(text.size()));
-  glb.u32(kGlbJsonChunk);
-  glb.bytes(text);
-  if (!bin.empty()) {
-    glb.u32(static_cast<std::uint32_t>(bin.size()));
-    glb.u32(kGlbBinChunk);
-    glb.bytes(bin);
+                            " bytes pass glTF's 4 GiB limit; write .ply or .obj instead, or "
+                            "--instancing");
+  std::string out;
+  out.reserve(28 + text.size());
+  appendU32(out, kGlbMagic);
+  appendU32(out, 2);
+  appendU32(out, static_cast<std::uint32_t>(total));
+  appendU32(out, static_cast<std::uint32_t>(text.size()));
+  appendU32(out, kGlbJsonChunk);
+  out += text;
+  if (binBytes > 0) {
+    appendU32(out, static_cast<std::uint32_t>(binBytes));
+    appendU32(out, kGlbBinChunk);
   }
+  return out;
+}
+
+}  // namespace io_detail
+
+namespace {
+
+struct GltfAsset {
+  json document;
+  std::string buffer;  // the bytes of buffers[0]
+};
+
+GltfAsset buildAsset(const MeshScene& scene) {
+  scene.validate();
+  std::vector<io_detail::GltfMeshLayout> layouts;
+  GltfAsset asset;
+  asset.buffer.reserve(scene.vertexCount() * 32 + scene.triangleCount() * 12);
+  for (const SceneMesh& part : scene.meshes) {
+    if (part.mesh.triangleCount() == 0) continue;
+    layouts.push_back(io_detail::gltfMeshLayout(part.mesh, part.name, part.material));
+    io_detail::appendGltfMesh(asset.buffer, part.mesh);
+  }
+  asset.document = io_detail::gltfDocument(scene.materials, layouts);
+  return asset;
+}
+
+void writeGlbAsset(std::ostream& out, const GltfAsset& asset) {
+  io_detail::ChunkedOutput glb(out);
+  glb.write(io_detail::glbPrologue(asset.document, asset.buffer.size()));
+  glb.write(asset.buffer);
   glb.finish();
 }
+
+// The yarn of a stitch as the instanced file groups it: loops of one diameter share a mesh, and
+// loops of one diameter and colour share a node.
+struct InstanceGroup {
+  double diameter;
+  Rgb color;
+  std::size_t loopMesh;  // index into the distinct diameters
+  std::vector<Vec3f> translations;  // metres
+};
+
+}  // namespace
+
+void writeGlb(std::ostream& out, const MeshScene& scene) { writeGlbAsset(out, buildAsset(scene)); }
 
 void writeGltf(std::ostream& out, const MeshScene& scene) {
   GltfAsset asset = buildAsset(scene);
@@ -220,6 +278,77 @@ void writeGltf(std::ostream& out, const MeshScene& scene) {
   }
   out << text << '\n';
   if (!out) throw IoError("writing the mesh failed");
+}
+
+void writeInstancedGlb(std::ostream& out, const Fabric& fabric, const SweepOptions& options) {
+  options.validate();
+  // Groups in order of first use, stitch by stitch; materials one per distinct colour.
+  std::vector<double> diameters;
+  std::vector<InstanceGroup> groups;
+  std::vector<MeshMaterial> materials;
+  std::vector<std::uint32_t> materialOfGroup;
+  const Vec3 origin = fabric.spec().origin;
+  for (int i = 0; i < fabric.courses(); ++i) {
+    for (int j = 0; j < fabric.wales(); ++j) {
+      const Yarn& yarn = fabric.yarns()[fabric.stitch(i, j).yarn];
+      auto group = std::find_if(groups.begin(), groups.end(), [&](const InstanceGroup& g) {
+        return g.diameter == yarn.diameter && g.color == yarn.color;
+      });
+      if (group == groups.end()) {
+        const auto d = std::find(diameters.begin(), diameters.end(), yarn.diameter);
+        const auto loopMesh = static_cast<std::size_t>(d - diameters.begin());
+        if (d == diameters.end()) diameters.push_back(yarn.diameter);
+        const auto m = std::find_if(materials.begin(), materials.end(),
+                                    [&](const MeshMaterial& k) { return k.color == yarn.color; });
+        materialOfGroup.push_back(static_cast<std::uint32_t>(m - materials.begin()));
+        if (m == materials.end()) {
+          std::string hex = toHex(yarn.color);
+          materials.push_back({"yarn_" + hex.substr(hex.front() == '#' ? 1 : 0), yarn.color});
+        }
+        groups.push_back({yarn.diameter, yarn.color, loopMesh, {}});
+        groups.back().translations.reserve(static_cast<std::size_t>(fabric.loopCount()));
+        group = groups.end() - 1;
+      }
+      const Vec3 t = (origin + fabric.loopOffset(i, j)) * kGltfMetresPerMillimetre;
+      group->translations.push_back(t.cast<float>());
+    }
+  }
+
+  // One loop mesh per diameter, then one TRANSLATION array per group.
+  json doc = documentStart(materials);
+  std::string bin;
+  std::vector<MeshAccessors> loopAccessors;
+  std::size_t offset = 0;
+  for (std::size_t k = 0; k < diameters.size(); ++k) {
+    const TriangleMesh loop = sweepLoop(fabric, diameters[k], options);
+    io_detail::appendGltfMesh(bin, loop);
+    loopAccessors.push_back(addMeshData(
+        doc, io_detail::gltfMeshLayout(loop, "loop_" + std::to_string(k), 0), offset));
+  }
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const InstanceGroup& group = groups[g];
+    char* p = io_detail::grow(bin, 12 * group.translations.size());
+    for (const Vec3f& t : group.translations) p = io_detail::put(p, t);
+    const std::size_t view = addBufferView(doc, offset, 12 * group.translations.size(), -1);
+    const std::size_t translation = addAccessor(doc, {{"bufferView", view},
+                                                      {"componentType", kFloat},
+                                                      {"count", group.translations.size()},
+                                                      {"type", "VEC3"}});
+    const std::string name = materials[materialOfGroup[g]].name + "_loops_" + std::to_string(g);
+    json& meshes = doc["meshes"];
+    meshes.push_back({{"name", name},
+                      {"primitives", json::array({primitive(loopAccessors[group.loopMesh],
+                                                            materialOfGroup[g])})}});
+    addNode(doc, {{"name", name},
+                  {"mesh", meshes.size() - 1},
+                  {"extensions",
+                   {{"EXT_mesh_gpu_instancing", {{"attributes", {{"TRANSLATION", translation}}}}}}}});
+  }
+  // Used, not required: a viewer without the extension still opens the file (and shows one loop
+  // per node, at the origin).
+  if (!groups.empty()) doc["extensionsUsed"] = json::array({"EXT_mesh_gpu_instancing"});
+  setBufferLength(doc, offset);
+  writeGlbAsset(out, {std::move(doc), std::move(bin)});
 }
 
 }  // namespace knitsim

@@ -10,20 +10,13 @@
 
 namespace knitsim {
 
-void writePly(std::ostream& out, const MeshScene& scene) {
-  scene.validate();
-  std::size_t vertexCount = 0;
-  std::size_t faceCount = 0;
-  for (const SceneMesh& part : scene.meshes) {
-    if (part.mesh.triangleCount() == 0) continue;
-    vertexCount += part.mesh.vertexCount();
-    faceCount += part.mesh.triangleCount();
-  }
+namespace io_detail {
+
+std::string plyHeader(std::size_t vertexCount, std::size_t faceCount) {
   // Face lists hold uint indices into the one vertex list.
   if (vertexCount > std::numeric_limits<std::uint32_t>::max())
     throw InvalidInputError("PLY: " + std::to_string(vertexCount) +
                             " vertices do not fit 32-bit indices");
-
   std::string header =
       "ply\n"
       "format binary_little_endian 1.0\n"
@@ -35,30 +28,52 @@ void writePly(std::ostream& out, const MeshScene& scene) {
       "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   header += "element face " + std::to_string(faceCount) + "\n";
   header += "property list uchar uint vertex_indices\nend_header\n";
+  return header;
+}
 
-  io_detail::BinaryWriter bin(out);
-  bin.bytes(header);
+void appendPlyVertices(std::string& out, const TriangleMesh& mesh, const Rgb& color) {
+  const char rgb[3] = {static_cast<char>(srgbByte(color.r)), static_cast<char>(srgbByte(color.g)),
+                       static_cast<char>(srgbByte(color.b))};
+  char* p = grow(out, kPlyVertexBytes * mesh.vertexCount());
+  for (std::size_t v = 0; v < mesh.vertexCount(); ++v) {
+    p = put(p, mesh.positions[v]);
+    p = put(p, unitNormal(mesh.normals[v]));
+    std::memcpy(p, rgb, 3);
+    p += 3;
+  }
+}
+
+void appendPlyFaces(std::string& out, std::span<const std::uint32_t> indices, std::uint32_t base) {
+  char* p = grow(out, kPlyFaceBytes * (indices.size() / 3));
+  for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
+    *p++ = 3;
+    for (std::size_t k = 0; k < 3; ++k) p = put(p, base + indices[t + k]);
+  }
+}
+
+}  // namespace io_detail
+
+void writePly(std::ostream& out, const MeshScene& scene) {
+  scene.validate();
+  std::size_t vertexCount = 0;
+  std::size_t faceCount = 0;
   for (const SceneMesh& part : scene.meshes) {
     if (part.mesh.triangleCount() == 0) continue;
-    const Rgb& c = scene.materials[part.material].color;
-    const std::uint8_t rgb[3] = {io_detail::srgbByte(c.r), io_detail::srgbByte(c.g),
-                                 io_detail::srgbByte(c.b)};
-    for (std::size_t v = 0; v < part.mesh.vertexCount(); ++v) {
-      const Vec3f& p = part.mesh.positions[v];
-      const Vec3f n = io_detail::unitNormal(part.mesh.normals[v]);
-      for (int k = 0; k < 3; ++k) bin.f32(p[k]);
-      for (int k = 0; k < 3; ++k) bin.f32(n[k]);
-      for (const std::uint8_t byte : rgb) bin.u8(byte);
-    }
+    vertexCount += part.mesh.vertexCount();
+    faceCount += part.mesh.triangleCount();
+  }
+  io_detail::ChunkedOutput bin(out);
+  bin.buffer() += io_detail::plyHeader(vertexCount, faceCount);
+  for (const SceneMesh& part : scene.meshes) {
+    if (part.mesh.triangleCount() == 0) continue;
+    io_detail::appendPlyVertices(bin.buffer(), part.mesh, scene.materials[part.material].color);
+    bin.maybeFlush();
   }
   std::uint32_t base = 0;
   for (const SceneMesh& part : scene.meshes) {
     if (part.mesh.triangleCount() == 0) continue;
-    const auto& idx = part.mesh.indices;
-    for (std::size_t t = 0; t < idx.size(); t += 3) {
-      bin.u8(3);
-      for (std::size_t k = 0; k < 3; ++k) bin.u32(base + idx[t + k]);
-    }
+    io_detail::appendPlyFaces(bin.buffer(), part.mesh.indices, base);
+    bin.maybeFlush();
     base += static_cast<std::uint32_t>(part.mesh.vertexCount());
   }
   bin.finish();

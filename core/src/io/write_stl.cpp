@@ -25,31 +25,46 @@ Vec3f facetNormal(const Vec3f& a, const Vec3f& b, const Vec3f& c) {
 
 }  // namespace
 
+namespace io_detail {
+
+std::string stlHeader(std::uint32_t triangleCount) {
+  // The header must not start with "solid", or readers take the file for ASCII STL.
+  std::string header = "knitsim binary STL; units: millimetres";
+  header.resize(80, '\0');
+  appendU32(header, triangleCount);
+  return header;
+}
+
+void appendStlTriangles(std::string& out, const TriangleMesh& mesh) {
+  const auto& pos = mesh.positions;
+  const auto& idx = mesh.indices;
+  char* p = grow(out, kStlTriangleBytes * mesh.triangleCount());
+  for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+    const Vec3f& a = pos[idx[t]];
+    const Vec3f& b = pos[idx[t + 1]];
+    const Vec3f& c = pos[idx[t + 2]];
+    p = put(p, facetNormal(a, b, c));
+    p = put(p, a);
+    p = put(p, b);
+    p = put(p, c);
+    *p++ = 0;  // the attribute word
+    *p++ = 0;
+  }
+}
+
+}  // namespace io_detail
+
 void writeStl(std::ostream& out, const MeshScene& scene) {
   scene.validate();
   const std::size_t triangles = scene.triangleCount();
   if (triangles > std::numeric_limits<std::uint32_t>::max())
     throw InvalidInputError("STL: " + std::to_string(triangles) +
                             " triangles do not fit the 32-bit triangle count");
-
-  // The header must not start with "solid", or readers take the file for ASCII STL.
-  std::string header = "knitsim binary STL; units: millimetres";
-  header.resize(80, '\0');
-  io_detail::BinaryWriter bin(out);
-  bin.bytes(header);
-  bin.u32(static_cast<std::uint32_t>(triangles));
+  io_detail::ChunkedOutput bin(out);
+  bin.buffer() += io_detail::stlHeader(static_cast<std::uint32_t>(triangles));
   for (const SceneMesh& part : scene.meshes) {
-    const auto& p = part.mesh.positions;
-    const auto& idx = part.mesh.indices;
-    for (std::size_t t = 0; t < idx.size(); t += 3) {
-      const Vec3f& a = p[idx[t]];
-      const Vec3f& b = p[idx[t + 1]];
-      const Vec3f& c = p[idx[t + 2]];
-      const Vec3f n = facetNormal(a, b, c);
-      for (const Vec3f* v : {&n, &a, &b, &c})
-        for (int k = 0; k < 3; ++k) bin.f32((*v)[k]);
-      bin.u16(0);
-    }
+    io_detail::appendStlTriangles(bin.buffer(), part.mesh);
+    bin.maybeFlush();
   }
   bin.finish();
 }
