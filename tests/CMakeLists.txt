@@ -36,6 +36,13 @@ target_compile_definitions(knitsim_analysis_tests PRIVATE KNITSIM_EXE="$<TARGET_
 add_dependencies(knitsim_analysis_tests knitsim)
 gtest_discover_tests(knitsim_analysis_tests DISCOVERY_TIMEOUT 60)
 
+# --relax: clearance, symmetry, continuity and crossing order of the relaxed loop, and the CLI.
+add_executable(knitsim_relax_tests test_relax.cpp)
+target_link_libraries(knitsim_relax_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_relax_tests PRIVATE KNITSIM_EXE="$<TARGET_FILE:knitsim>")
+add_dependencies(knitsim_relax_tests knitsim)
+gtest_discover_tests(knitsim_relax_tests DISCOVERY_TIMEOUT 60)
+
 # Mesh export: golden bytes, assimp read-back, the glTF-Validator (node, tools/gltf-validator) and
 # the export command.
 find_package(assimp REQUIRED)
@@ -50,7 +57,7 @@ gtest_discover_tests(knitsim_export_tests DISCOVERY_TIMEOUT 60)
 # Rendering: framing, instancing and occlusion on the CPU, then images rendered headless on Mesa's
 # llvmpipe (no display, no GPU needed) measured for coverage, colours and depth order; and the
 # render command.
-add_executable(knitsim_render_tests test_render.cpp)
+add_executable(knitsim_render_tests test_render.cpp test_library_example.cpp)
 target_link_libraries(knitsim_render_tests PRIVATE knitsim::render GTest::gtest_main knitsim::warnings)
 target_compile_definitions(knitsim_render_tests PRIVATE KNITSIM_EXE="$<TARGET_FILE:knitsim>")
 add_dependencies(knitsim_render_tests knitsim)
