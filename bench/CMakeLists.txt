@@ -2,6 +2,9 @@
 find_package(benchmark REQUIRED)
 add_executable(knitsim_bench bench_main.cpp bench_curves.cpp)
 target_link_libraries(knitsim_bench PRIVATE knitsim::core benchmark::benchmark knitsim::warnings)
+# Sweep, export and headless render (EGL: llvmpipe without a GPU); docs/performance.md.
+target_sources(knitsim_bench PRIVATE bench_sweep.cpp bench_export.cpp bench_render.cpp)
+target_link_libraries(knitsim_bench PRIVATE knitsim::render)
 
 # The viewer's live edit, in a window: run as `xvfb-run -a build-bench/bin/knitsim_bench_viewer`.
 add_executable(knitsim_bench_viewer bench_viewer.cpp)

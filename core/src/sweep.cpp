@@ -263,30 +263,6 @@ void pushVertex(TriangleMesh& mesh, const Vec3& p, const Vec3f& n, float u, floa
   mesh.uvs.emplace_back(u, v);
 }
 
-// A flat cap: a fan about the ring's centre. Its rim repeats the ring's positions with the cap's
-// own normal; `outward` is the cap normal (∓ tangent).
-void addCap(TriangleMesh& mesh, const Vec3& centre, const std::vector<Vec3f>& rim,
-            const Vec3& outward, float u, const Vec3& tangent) {
-  const Vec3f n = outward.cast<float>();
-  const size_t c = mesh.positions.size();
-  pushVertex(mesh, centre, n, u, 0.5F);
-  const size_t sides = rim.size();
-  for (size_t i = 0; i < sides; ++i) {
-    mesh.positions.push_back(rim[i]);
-    mesh.normals.push_back(n);
-    mesh.uvs.emplace_back(u, static_cast<float>(i) / static_cast<float>(sides));
-  }
-  const bool atEnd = outward.dot(tangent) > 0.0;
-  for (size_t i = 0; i < sides; ++i) {
-    const auto a = u32(c + 1 + i);
-    const auto b = u32(c + 1 + (i + 1) % sides);
-    if (atEnd)
-      mesh.indices.insert(mesh.indices.end(), {u32(c), a, b});
-    else
-      mesh.indices.insert(mesh.indices.end(), {u32(c), b, a});
-  }
-}
-
 // A UV sphere of radius r at frame f: polar axis the tangent, `sides` meridians, sides/2 bands
 // (at least 2), single pole vertices.
 void addSphere(TriangleMesh& mesh, const Frame& f, const Vec3& offset, double r, int sides, float u) {
@@ -552,50 +528,121 @@ TriangleMesh sweepLoop(const Fabric& fabric, double diameter, const SweepOptions
   return mesh;
 }
 
-TriangleMesh sweepCourse(const Fabric& fabric, int course, const SweepOptions& options) {
-  options.validate();
-  const double diameter = fabric.courseYarn(course).diameter;  // checks the course
-  const Vec3 shift = fabric.spec().origin + fabric.loopOffset(course, 0);
-  const long loops = fabric.wales();
-  if (options.style == YarnStyle::Spheres)
-    return sphereChain(fabric.centerline(), diameter, options, loops, true, shift);
+// --- Courses ------------------------------------------------------------------------------------
 
-  const LoopRings rings = loopRings(fabric.centerline(), diameter, options);
-  const size_t s = idx(rings.sides);
-  const long samples = rings.samples;
-  const size_t ringCount = idx(loops * samples + 1);
-  const size_t tubeVertices = ringCount * (s + 1);
-  checkVertexCount(tubeVertices + 2 * (s + 1));
+struct CourseSweeper::Impl {
+  const Fabric& fabric;
+  SweepOptions options;
+  std::vector<std::pair<double, LoopRings>> ringsOfDiameter;  // a handful of yarns at most
   TriangleMesh mesh;
-  mesh.positions.reserve(tubeVertices + 2 * (s + 1));
-  mesh.normals.reserve(mesh.positions.capacity());
-  mesh.uvs.reserve(mesh.positions.capacity());
-  mesh.indices.reserve(6 * (ringCount - 1) * s + 6 * s);
-  const Vec3 drift = fabric.centerline().curve.drift();
-  // Loop j's rings are loop 0's moved by j·W; the course's last ring is the last loop's ring S.
-  for (long g = 0; g < loops * samples + 1; ++g) {
-    const long j = std::min(g / samples, loops - 1);
-    const size_t k = idx(g - j * samples);
-    const Vec3 offset = shift + static_cast<double>(j) * drift;
-    const auto u = static_cast<float>(static_cast<double>(g) / static_cast<double>(samples));
-    for (size_t i = 0; i <= s; ++i) {
-      const size_t at = k * s + i % s;
-      pushVertex(mesh, rings.positions[at] + offset, rings.normals[at], u,
-                 static_cast<float>(i) / static_cast<float>(s));
-    }
-  }
-  stitchRings(mesh, 0, ringCount, s);
+  double meshDiameter = -1.0;  // whose normals `mesh` holds; < 0: nothing swept yet
 
-  // Flat caps at the fabric edges: the rims repeat the end rings' positions exactly.
-  const Frame& first = rings.frames.front();
-  const Frame& last = rings.frames.back();
-  std::vector<Vec3f> rim(mesh.positions.begin(), mesh.positions.begin() + static_cast<long>(s));
-  addCap(mesh, first.point + shift, rim, -first.tangent, 0.0F, first.tangent);
-  const auto lastRing = mesh.positions.begin() + static_cast<long>((ringCount - 1) * (s + 1));
-  rim.assign(lastRing, lastRing + static_cast<long>(s));
-  addCap(mesh, last.point + shift + static_cast<double>(loops - 1) * drift, rim, last.tangent,
-         static_cast<float>(loops), last.tangent);
-  return mesh;
+  const LoopRings& rings(double diameter) {
+    for (const auto& [d, r] : ringsOfDiameter)
+      if (d == diameter) return r;
+    ringsOfDiameter.emplace_back(diameter, loopRings(fabric.centerline(), diameter, options));
+    return ringsOfDiameter.back().second;
+  }
+
+  // Tube style. Loop j's rings are loop 0's moved by j·W; the course's last ring is the last
+  // loop's ring S. The layout (rings, then the two caps' centre and rim) is fixed, so a course
+  // overwrites the previous one's positions and normals in place.
+  void tube(int course) {
+    const double diameter = fabric.courseYarn(course).diameter;  // checks the course
+    const LoopRings& r = rings(diameter);
+    const Vec3 shift = fabric.spec().origin + fabric.loopOffset(course, 0);
+    const long loops = fabric.wales();
+    const size_t s = idx(r.sides);
+    const long samples = r.samples;
+    const size_t ringCount = idx(loops * samples + 1);
+    const size_t tubeVertices = ringCount * (s + 1);
+    const size_t total = tubeVertices + 2 * (s + 1);
+    checkVertexCount(total);
+    const bool fresh = mesh.positions.size() != total;
+    const bool newNormals = fresh || diameter != meshDiameter;
+    if (fresh) {
+      mesh = TriangleMesh{};
+      mesh.positions.resize(total);
+      mesh.normals.resize(total);
+      mesh.uvs.resize(total);
+    }
+    const Vec3 drift = fabric.centerline().curve.drift();
+    Vec3f* p = mesh.positions.data();
+    Vec3f* n = mesh.normals.data();
+    Vec2f* uv = mesh.uvs.data();
+    for (long g = 0; g < loops * samples + 1; ++g) {
+      const long j = std::min(g / samples, loops - 1);
+      const size_t k = idx(g - j * samples);
+      const Vec3 offset = shift + static_cast<double>(j) * drift;
+      const auto u = static_cast<float>(static_cast<double>(g) / static_cast<double>(samples));
+      for (size_t i = 0; i <= s; ++i) {
+        const size_t at = k * s + i % s;
+        *p++ = (r.positions[at] + offset).cast<float>();
+        if (newNormals) *n = r.normals[at];
+        ++n;
+        if (fresh) *uv = Vec2f(u, static_cast<float>(i) / static_cast<float>(s));
+        ++uv;
+      }
+    }
+    // Flat caps at the fabric edges: the rims repeat the end rings' positions exactly.
+    const Frame& first = r.frames.front();
+    const Frame& last = r.frames.back();
+    const auto cap = [&](size_t at, const Vec3& centre, size_t rimFrom, const Vec3& outward,
+                         float u) {
+      const Vec3f normal = outward.cast<float>();
+      mesh.positions[at] = centre.cast<float>();
+      for (size_t i = 0; i < s; ++i) mesh.positions[at + 1 + i] = mesh.positions[rimFrom + i];
+      for (size_t i = 0; i <= s; ++i) mesh.normals[at + i] = normal;
+      if (!fresh) return;
+      mesh.uvs[at] = Vec2f(u, 0.5F);
+      for (size_t i = 0; i < s; ++i)
+        mesh.uvs[at + 1 + i] = Vec2f(u, static_cast<float>(i) / static_cast<float>(s));
+    };
+    cap(tubeVertices, first.point + shift, 0, -first.tangent, 0.0F);
+    cap(tubeVertices + s + 1, last.point + shift + static_cast<double>(loops - 1) * drift,
+        (ringCount - 1) * (s + 1), last.tangent, static_cast<float>(loops));
+    meshDiameter = diameter;
+    if (!fresh) return;
+    mesh.indices.reserve(6 * (ringCount - 1) * s + 6 * s);
+    stitchRings(mesh, 0, ringCount, s);
+    const auto fan = [&](size_t c, bool atEnd) {
+      for (size_t i = 0; i < s; ++i) {
+        const auto a = u32(c + 1 + i);
+        const auto b = u32(c + 1 + (i + 1) % s);
+        if (atEnd)
+          mesh.indices.insert(mesh.indices.end(), {u32(c), a, b});
+        else
+          mesh.indices.insert(mesh.indices.end(), {u32(c), b, a});
+      }
+    };
+    fan(tubeVertices, false);
+    fan(tubeVertices + s + 1, true);
+  }
+};
+
+CourseSweeper::CourseSweeper(const Fabric& fabric, const SweepOptions& options)
+    : impl_(std::make_unique<Impl>(Impl{fabric, options, {}, {}, -1.0})) {
+  options.validate();
+}
+CourseSweeper::CourseSweeper(CourseSweeper&&) noexcept = default;
+CourseSweeper::~CourseSweeper() = default;
+
+const TriangleMesh& CourseSweeper::sweep(int course) {
+  Impl& s = *impl_;
+  if (s.options.style == YarnStyle::Spheres) {
+    const double diameter = s.fabric.courseYarn(course).diameter;  // checks the course
+    const Vec3 shift = s.fabric.spec().origin + s.fabric.loopOffset(course, 0);
+    s.mesh = sphereChain(s.fabric.centerline(), diameter, s.options, s.fabric.wales(), true, shift);
+    s.meshDiameter = -1.0;
+    return s.mesh;
+  }
+  s.tube(course);
+  return s.mesh;
+}
+
+TriangleMesh sweepCourse(const Fabric& fabric, int course, const SweepOptions& options) {
+  CourseSweeper sweeper(fabric, options);
+  return sweeper.sweep(course);
 }
 
 std::vector<CourseMesh> sweepFabric(const Fabric& fabric, const SweepOptions& options) {

@@ -6,6 +6,7 @@
 // docs/geometry.md derives the frames, the sections and the curvature limit.
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -158,6 +159,26 @@ struct Frame {
 //! spheres, both ends included. Throws InvalidInputError if the mesh would need more than 2³²
 //! vertices.
 [[nodiscard]] TriangleMesh sweepCourse(const Fabric& fabric, int course, const SweepOptions& options);
+
+//! Course after course into one mesh that keeps its storage: the loop rings are computed once
+//! per yarn diameter, and since every course has the same topology, the indices and uvs are
+//! written once and only positions and normals change from course to course. sweep(i) gives
+//! exactly sweepCourse(fabric, i, options). Not thread-safe: one per thread. Validates the options.
+class CourseSweeper {
+ public:
+  CourseSweeper(const Fabric& fabric, const SweepOptions& options);
+  CourseSweeper(const CourseSweeper&) = delete;
+  CourseSweeper& operator=(const CourseSweeper&) = delete;
+  CourseSweeper(CourseSweeper&&) noexcept;
+  ~CourseSweeper();
+
+  //! Course i's mesh, valid until the next call. Throws what sweepCourse throws.
+  const TriangleMesh& sweep(int course);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 struct CourseMesh {
   int course;

@@ -176,12 +176,12 @@ MaterialAssignment assignMaterials(const Fabric& fabric,
   return out;
 }
 
-// Runs produce(k) for k in [0, jobs) on `workers` threads, at most `window` jobs ahead of the
+// Runs produce(k, w) for k in [0, jobs) on threads w = 0 .. workers-1, at most `window` jobs ahead of the
 // consumer, and hands each result to consume(k, result) on the calling thread in order of k. The
 // first exception, from either side, stops the rest and is rethrown here.
 template <class Result>
 void orderedPipeline(std::size_t jobs, unsigned workers, std::size_t window,
-                     const std::function<Result(std::size_t)>& produce,
+                     const std::function<Result(std::size_t, unsigned)>& produce,
                      const std::function<void(std::size_t, Result&)>& consume) {
   std::mutex mutex;
   std::condition_variable changed;
@@ -196,7 +196,7 @@ void orderedPipeline(std::size_t jobs, unsigned workers, std::size_t window,
     stop = true;
     changed.notify_all();
   };
-  const auto work = [&] {
+  const auto work = [&](unsigned worker) {
     for (;;) {
       std::size_t k = 0;
       {
@@ -206,7 +206,7 @@ void orderedPipeline(std::size_t jobs, unsigned workers, std::size_t window,
         k = next++;
       }
       try {
-        Result r = produce(k);
+        Result r = produce(k, worker);
         const std::lock_guard lock(mutex);
         results[k] = std::move(r);
         changed.notify_all();
@@ -217,7 +217,7 @@ void orderedPipeline(std::size_t jobs, unsigned workers, std::size_t window,
     }
   };
   std::vector<std::thread> threads;
-  for (unsigned t = 0; t < workers; ++t) threads.emplace_back(work);
+  for (unsigned t = 0; t < workers; ++t) threads.emplace_back(work, t);
   for (std::size_t k = 0; k < jobs; ++k) {
     Result r;
     {
@@ -247,29 +247,34 @@ struct CourseRange {
   int count;
 };
 
-// What the streaming export knows before it starts: the first course's mesh gives every course's
-// counts and (for PLY) the face list.
+// What the streaming export knows before it starts (the first course's mesh gives every course's
+// counts and, for PLY, the face list), and what each worker keeps from course to course: a
+// CourseSweeper, the unit normals of its yarns, and byte buffers handed back after writing.
 class CourseStream {
  public:
   CourseStream(const Fabric& fabric, const SweepOptions& options, const ExportOptions& how,
                std::size_t bytesPerVertex)
-      : fabric_(fabric), options_(options), first_(sweepCourse(fabric, 0, options)) {
+      : fabric_(fabric) {
     std::vector<std::pair<int, std::uint16_t>> yarns;
     for (int i = 0; i < fabric.courses(); ++i) yarns.emplace_back(i, fabric.stitch(i, 0).yarn);
     materials_ = assignMaterials(fabric, yarns);
     const unsigned hardware = std::max(1U, std::thread::hardware_concurrency());
     workers_ = how.workers > 0 ? how.workers : hardware;
+    for (unsigned w = 0; w < workers_; ++w) perWorker_.push_back({CourseSweeper(fabric, options), {}});
+    const TriangleMesh& first = perWorker_[0].sweeper.sweep(0);
+    vertices_ = first.vertexCount();
+    firstIndices_ = first.indices;
     // Jobs of about 4 MiB: few enough hand-overs, small enough that a few in flight stay small.
-    const std::size_t courseBytes = std::max<std::size_t>(1, bytesPerVertex * vertices());
+    const std::size_t courseBytes = std::max<std::size_t>(1, bytesPerVertex * vertices_);
     perJob_ = static_cast<int>(std::clamp<std::size_t>((std::size_t{4} << 20) / courseBytes, 1,
                                                        static_cast<std::size_t>(fabric.courses())));
     progress_ = how.progress;
   }
 
   [[nodiscard]] std::size_t courses() const { return static_cast<std::size_t>(fabric_.courses()); }
-  [[nodiscard]] std::size_t vertices() const { return first_.vertexCount(); }
-  [[nodiscard]] std::size_t triangles() const { return first_.triangleCount(); }
-  [[nodiscard]] const std::vector<std::uint32_t>& firstIndices() const { return first_.indices; }
+  [[nodiscard]] std::size_t vertices() const { return vertices_; }
+  [[nodiscard]] std::size_t triangles() const { return firstIndices_.size() / 3; }
+  [[nodiscard]] const std::vector<std::uint32_t>& firstIndices() const { return firstIndices_; }
   [[nodiscard]] const MaterialAssignment& materials() const { return materials_; }
   [[nodiscard]] const Rgb& color(int course) const {
     return materials_.materials[materials_.ofCourse[static_cast<std::size_t>(course)]].color;
@@ -280,18 +285,41 @@ class CourseStream {
   //! How many passes over the courses progress is split into.
   void setPasses(int passes) { passes_ = passes; }
 
-  //! The course's mesh, checked like MeshScene::validate and against the first course's counts.
-  [[nodiscard]] TriangleMesh course(int i) const {
-    if (i == 0) return first_;
-    TriangleMesh m = sweepCourse(fabric_, i, options_);
-    if (m.vertexCount() != vertices() || m.indices != first_.indices)
+  //! Course i's mesh on worker w, valid until that worker's next call, checked against course 0.
+  [[nodiscard]] const TriangleMesh& course(int i, unsigned w) {
+    const TriangleMesh& m = perWorker_[w].sweeper.sweep(i);
+    if (m.vertexCount() != vertices_ || m.indices.size() != firstIndices_.size())
       throw Error("course " + std::to_string(i) + " does not have course 0's topology");
     return m;
   }
+  //! The unit normals of course i's yarn, as the files hold them, after course(i, w).
+  [[nodiscard]] std::span<const Vec3f> unitNormals(int i, const TriangleMesh& mesh, unsigned w) {
+    auto& cache = perWorker_[w].normals;
+    const double diameter = fabric_.courseYarn(i).diameter;
+    // Spheres: each course is a new chain, but its normals are the same for the same diameter too.
+    for (const auto& [d, normals] : cache)
+      if (d == diameter) return normals;
+    cache.emplace_back(diameter, io_detail::unitNormals(mesh));
+    return cache.back().second;
+  }
 
-  //! One pass: produce(range) on the workers, consume(bytes) here in course order.
+  //! An empty buffer, with the capacity of one written before when there is one.
+  [[nodiscard]] std::string takeBuffer() {
+    const std::lock_guard lock(poolMutex_);
+    if (pool_.empty()) return {};
+    std::string b = std::move(pool_.back());
+    pool_.pop_back();
+    b.clear();
+    return b;
+  }
+  void giveBack(std::string& bytes) {
+    const std::lock_guard lock(poolMutex_);
+    pool_.push_back(std::move(bytes));
+  }
+
+  //! One pass: produce(range, worker) on the workers, consume(result) here in course order.
   template <class Result>
-  void pass(const std::function<Result(CourseRange)>& produce,
+  void pass(const std::function<Result(CourseRange, unsigned)>& produce,
             const std::function<void(Result&)>& consume) {
     const int m = fabric_.courses();
     const std::size_t jobs = static_cast<std::size_t>((m + perJob_ - 1) / perJob_);
@@ -301,7 +329,7 @@ class CourseStream {
     };
     orderedPipeline<Result>(
         jobs, workers_, 2 * std::size_t{workers_} + 2,
-        [&](std::size_t k) { return produce(range(k)); },
+        [&](std::size_t k, unsigned w) { return produce(range(k), w); },
         [&](std::size_t k, Result& r) {
           consume(r);
           report((static_cast<double>(k) + 1.0) / static_cast<double>(jobs));
@@ -315,15 +343,22 @@ class CourseStream {
   }
 
  private:
+  struct Worker {
+    CourseSweeper sweeper;
+    std::vector<std::pair<double, std::vector<Vec3f>>> normals;
+  };
   const Fabric& fabric_;
-  const SweepOptions& options_;
-  TriangleMesh first_;
   MaterialAssignment materials_;
+  std::vector<Worker> perWorker_;
+  std::size_t vertices_ = 0;
+  std::vector<std::uint32_t> firstIndices_;
   unsigned workers_ = 1;
   int perJob_ = 1;
   int passes_ = 1;
   int passDone_ = 0;
   ProgressCallback progress_;
+  std::mutex poolMutex_;
+  std::vector<std::string> pool_;
 };
 
 std::string courseName(int i) { return "course_" + std::to_string(i); }
@@ -333,27 +368,33 @@ void streamPly(std::ostream& out, CourseStream& s) {
   const std::size_t total = v * s.courses();
   io_detail::ChunkedOutput file(out);
   file.write(io_detail::plyHeader(total, s.triangles() * s.courses()));
+  const std::function<void(std::string&)> written = [&](std::string& bytes) {
+    file.write(bytes);
+    s.giveBack(bytes);
+  };
   s.setPasses(2);
   s.pass<std::string>(
-      [&](CourseRange r) {
-        std::string bytes;
+      [&](CourseRange r, unsigned w) {
+        std::string bytes = s.takeBuffer();
         bytes.reserve(io_detail::kPlyVertexBytes * v * static_cast<std::size_t>(r.count));
-        for (int i = r.first; i < r.first + r.count; ++i)
-          io_detail::appendPlyVertices(bytes, s.course(i), s.color(i));
+        for (int i = r.first; i < r.first + r.count; ++i) {
+          const TriangleMesh& mesh = s.course(i, w);
+          io_detail::appendPlyVertices(bytes, mesh, s.unitNormals(i, mesh, w), s.color(i));
+        }
         return bytes;
       },
-      [&](std::string& bytes) { file.write(bytes); });
+      written);
   // Every course's faces are the first course's, moved by the course's first vertex.
   s.pass<std::string>(
-      [&](CourseRange r) {
-        std::string bytes;
+      [&](CourseRange r, unsigned) {
+        std::string bytes = s.takeBuffer();
         bytes.reserve(io_detail::kPlyFaceBytes * s.triangles() * static_cast<std::size_t>(r.count));
         for (int i = r.first; i < r.first + r.count; ++i)
           io_detail::appendPlyFaces(bytes, s.firstIndices(),
                                     static_cast<std::uint32_t>(v * static_cast<std::size_t>(i)));
         return bytes;
       },
-      [&](std::string& bytes) { file.write(bytes); });
+      written);
   file.finish();
 }
 
@@ -365,14 +406,17 @@ void streamStl(std::ostream& out, CourseStream& s) {
   io_detail::ChunkedOutput file(out);
   file.write(io_detail::stlHeader(static_cast<std::uint32_t>(triangles)));
   s.pass<std::string>(
-      [&](CourseRange r) {
-        std::string bytes;
+      [&](CourseRange r, unsigned w) {
+        std::string bytes = s.takeBuffer();
         bytes.reserve(io_detail::kStlTriangleBytes * s.triangles() * static_cast<std::size_t>(r.count));
         for (int i = r.first; i < r.first + r.count; ++i)
-          io_detail::appendStlTriangles(bytes, s.course(i));
+          io_detail::appendStlTriangles(bytes, s.course(i, w));
         return bytes;
       },
-      [&](std::string& bytes) { file.write(bytes); });
+      [&](std::string& bytes) {
+        file.write(bytes);
+        s.giveBack(bytes);
+      });
   file.finish();
 }
 
@@ -380,15 +424,18 @@ void streamObj(std::ostream& out, CourseStream& s, std::ostream* mtl, const std:
   io_detail::ChunkedOutput file(out);
   file.write(io_detail::objHeader(mtlName));
   s.pass<std::string>(
-      [&](CourseRange r) {
-        std::string text;
+      [&](CourseRange r, unsigned w) {
+        std::string text = s.takeBuffer();
         for (int i = r.first; i < r.first + r.count; ++i)
-          io_detail::appendObjMesh(text, s.course(i), courseName(i),
+          io_detail::appendObjMesh(text, s.course(i, w), courseName(i),
                                    s.materials().materials[s.material(i)].name,
                                    1 + s.vertices() * static_cast<std::size_t>(i));
         return text;
       },
-      [&](std::string& text) { file.write(text); });
+      [&](std::string& text) {
+        file.write(text);
+        s.giveBack(text);
+      });
   file.finish();
   if (mtl != nullptr) writeMtl(*mtl, MeshScene{s.materials().materials, {}});
 }
@@ -404,10 +451,10 @@ void streamGlb(std::ostream& out, CourseStream& s) {
   s.setPasses(2);
   std::vector<GltfMeshLayout> layouts;
   s.pass<std::vector<GltfMeshLayout>>(
-      [&](CourseRange r) {
+      [&](CourseRange r, unsigned w) {
         std::vector<GltfMeshLayout> part;
         for (int i = r.first; i < r.first + r.count; ++i)
-          part.push_back(io_detail::gltfMeshLayout(s.course(i), courseName(i), s.material(i)));
+          part.push_back(io_detail::gltfMeshLayout(s.course(i, w), courseName(i), s.material(i)));
         return part;
       },
       [&](std::vector<GltfMeshLayout>& part) {
@@ -417,14 +464,19 @@ void streamGlb(std::ostream& out, CourseStream& s) {
   file.write(io_detail::glbPrologue(io_detail::gltfDocument(s.materials().materials, layouts),
                                     meshBytes * s.courses()));
   s.pass<std::string>(
-      [&](CourseRange r) {
-        std::string bytes;
+      [&](CourseRange r, unsigned w) {
+        std::string bytes = s.takeBuffer();
         bytes.reserve(meshBytes * static_cast<std::size_t>(r.count));
-        for (int i = r.first; i < r.first + r.count; ++i)
-          io_detail::appendGltfMesh(bytes, s.course(i));
+        for (int i = r.first; i < r.first + r.count; ++i) {
+          const TriangleMesh& mesh = s.course(i, w);
+          io_detail::appendGltfMesh(bytes, mesh, s.unitNormals(i, mesh, w));
+        }
         return bytes;
       },
-      [&](std::string& bytes) { file.write(bytes); });
+      [&](std::string& bytes) {
+        file.write(bytes);
+        s.giveBack(bytes);
+      });
   file.finish();
 }
 

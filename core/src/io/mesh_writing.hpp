@@ -102,6 +102,14 @@ inline Vec3f unitNormal(const Vec3f& n) {
   return (d / d.norm()).cast<float>();
 }
 
+//! unitNormal of every normal: what the files hold. Computed once per yarn by the streaming export,
+//! since a course's normals are those of every other course of its yarn.
+inline std::vector<Vec3f> unitNormals(const TriangleMesh& mesh) {
+  std::vector<Vec3f> out(mesh.normals.size());
+  for (std::size_t v = 0; v < out.size(); ++v) out[v] = unitNormal(mesh.normals[v]);
+  return out;
+}
+
 // --- PLY ----------------------------------------------------------------------------------------
 
 inline constexpr std::size_t kPlyVertexBytes = 27;  // 6 floats, 3 colour bytes
@@ -109,8 +117,9 @@ inline constexpr std::size_t kPlyFaceBytes = 13;    // count byte, 3 uint indice
 
 //! The header for one vertex list and one face list.
 std::string plyHeader(std::size_t vertexCount, std::size_t faceCount);
-//! x y z nx ny nz red green blue per vertex.
-void appendPlyVertices(std::string& out, const TriangleMesh& mesh, const Rgb& color);
+//! x y z nx ny nz red green blue per vertex; `normals` are unitNormals(mesh).
+void appendPlyVertices(std::string& out, const TriangleMesh& mesh, std::span<const Vec3f> normals,
+                       const Rgb& color);
 //! `3 a b c` per triangle, indices moved by `base`.
 void appendPlyFaces(std::string& out, std::span<const std::uint32_t> indices, std::uint32_t base);
 
@@ -150,8 +159,9 @@ inline std::size_t gltfMeshBytes(std::size_t vertexCount, std::size_t indexCount
 }
 //! The layout of one mesh: sizes and the exact float bounds of its positions in metres.
 GltfMeshLayout gltfMeshLayout(const TriangleMesh& mesh, std::string name, std::uint32_t material);
-//! Positions in metres, unit normals, uvs with v from the top, then uint32 indices.
-void appendGltfMesh(std::string& out, const TriangleMesh& mesh);
+//! Positions in metres, `normals` (unitNormals(mesh)), uvs with v from the top, then uint32
+//! indices.
+void appendGltfMesh(std::string& out, const TriangleMesh& mesh, std::span<const Vec3f> normals);
 //! The document for meshes laid out one after another in buffer 0 (appendGltfMesh's order), one
 //! node each; no "buffers" entry when the buffer is empty.
 nlohmann::json gltfDocument(const std::vector<MeshMaterial>& materials,

@@ -169,11 +169,11 @@ GltfMeshLayout gltfMeshLayout(const TriangleMesh& mesh, std::string name, std::u
   return layout;
 }
 
-void appendGltfMesh(std::string& out, const TriangleMesh& m) {
+void appendGltfMesh(std::string& out, const TriangleMesh& m, std::span<const Vec3f> normals) {
   char* p = grow(out, gltfMeshBytes(m.vertexCount(), m.indices.size()));
   for (const Vec3f& position : m.positions)
     p = put(p, Vec3f((position.cast<double>() * kGltfMetresPerMillimetre).cast<float>()));
-  for (const Vec3f& normal : m.normals) p = put(p, unitNormal(normal));
+  for (std::size_t v = 0; v < m.vertexCount(); ++v) p = put(p, normals[v]);
   for (const Vec2f& uv : m.uvs) {
     p = put(p, uv.x());
     p = put(p, 1.0F - uv.y());
@@ -236,7 +236,7 @@ GltfAsset buildAsset(const MeshScene& scene) {
   for (const SceneMesh& part : scene.meshes) {
     if (part.mesh.triangleCount() == 0) continue;
     layouts.push_back(io_detail::gltfMeshLayout(part.mesh, part.name, part.material));
-    io_detail::appendGltfMesh(asset.buffer, part.mesh);
+    io_detail::appendGltfMesh(asset.buffer, part.mesh, io_detail::unitNormals(part.mesh));
   }
   asset.document = io_detail::gltfDocument(scene.materials, layouts);
   return asset;
@@ -321,7 +321,7 @@ void writeInstancedGlb(std::ostream& out, const Fabric& fabric, const SweepOptio
   std::size_t offset = 0;
   for (std::size_t k = 0; k < diameters.size(); ++k) {
     const TriangleMesh loop = sweepLoop(fabric, diameters[k], options);
-    io_detail::appendGltfMesh(bin, loop);
+    io_detail::appendGltfMesh(bin, loop, io_detail::unitNormals(loop));
     loopAccessors.push_back(addMeshData(
         doc, io_detail::gltfMeshLayout(loop, "loop_" + std::to_string(k), 0), offset));
   }

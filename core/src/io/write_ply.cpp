@@ -31,13 +31,14 @@ std::string plyHeader(std::size_t vertexCount, std::size_t faceCount) {
   return header;
 }
 
-void appendPlyVertices(std::string& out, const TriangleMesh& mesh, const Rgb& color) {
+void appendPlyVertices(std::string& out, const TriangleMesh& mesh, std::span<const Vec3f> normals,
+                       const Rgb& color) {
   const char rgb[3] = {static_cast<char>(srgbByte(color.r)), static_cast<char>(srgbByte(color.g)),
                        static_cast<char>(srgbByte(color.b))};
   char* p = grow(out, kPlyVertexBytes * mesh.vertexCount());
   for (std::size_t v = 0; v < mesh.vertexCount(); ++v) {
     p = put(p, mesh.positions[v]);
-    p = put(p, unitNormal(mesh.normals[v]));
+    p = put(p, normals[v]);
     std::memcpy(p, rgb, 3);
     p += 3;
   }
@@ -66,7 +67,8 @@ void writePly(std::ostream& out, const MeshScene& scene) {
   bin.buffer() += io_detail::plyHeader(vertexCount, faceCount);
   for (const SceneMesh& part : scene.meshes) {
     if (part.mesh.triangleCount() == 0) continue;
-    io_detail::appendPlyVertices(bin.buffer(), part.mesh, scene.materials[part.material].color);
+    io_detail::appendPlyVertices(bin.buffer(), part.mesh, io_detail::unitNormals(part.mesh),
+                                 scene.materials[part.material].color);
     bin.maybeFlush();
   }
   std::uint32_t base = 0;
