@@ -20,16 +20,6 @@
 namespace knitsim {
 namespace {
 
-template <class F>
-std::string fieldOf(F&& f) {
-  try {
-    f();
-  } catch (const InvalidParameterError& e) {
-    return e.field();
-  }
-  return "(no error)";
-}
-
 LoopParameters loopOf(double w, double h, double c, double t, double d = 0.1) {
   LoopParameters p;
   p.loopWidth = w;
@@ -254,9 +244,9 @@ TEST(YarnCount, ConversionsToTexAndDiameter) {
 TEST(YarnCount, BadCountsAreRejected) {
   for (const char* bad : {"", "30", "tex", "-5tex", "0Ne", "30furlongs", "nanTex", "1e999tex",
                           "30 Ne Ne", "3O Ne", " Nm"})
-    EXPECT_EQ(fieldOf([&] { (void)parseYarnCount(bad); }), "yarn_count") << "'" << bad << "'";
-  EXPECT_EQ(fieldOf([] { (void)yarnDiameterFromTex(-1.0); }), "yarn_tex");
-  EXPECT_EQ(fieldOf([] { (void)yarnDiameterFromTex(20.0, 0.0); }), "fibre_density");
+    EXPECT_EQ(test::fieldOf([&] { (void)parseYarnCount(bad); }), "yarn_count") << "'" << bad << "'";
+  EXPECT_EQ(test::fieldOf([] { (void)yarnDiameterFromTex(-1.0); }), "yarn_tex");
+  EXPECT_EQ(test::fieldOf([] { (void)yarnDiameterFromTex(20.0, 0.0); }), "fibre_density");
 }
 
 // ---- machine settings --------------------------------------------------------------------------
@@ -323,19 +313,19 @@ TEST(MachineSettings, ExplicitValuesWin) {
 TEST(MachineSettings, BadSettingsAreRejected) {
   FabricSpec s;
   for (const char* bad : {"damp", "", "relaxed", "dry relaxedd"})
-    EXPECT_EQ(fieldOf([&] { setSpecField(s, "relaxation_state", bad); }), "relaxation_state") << bad;
+    EXPECT_EQ(test::fieldOf([&] { setSpecField(s, "relaxation_state", bad); }), "relaxation_state") << bad;
   for (const char* good : {"dry-relaxed", "Wet_Relaxed", "fully relaxed", "full", "DRY"})
-    EXPECT_EQ(fieldOf([&] { setSpecField(s, "relaxation_state", good); }), "(no error)") << good;
-  EXPECT_EQ(fieldOf([&] { setSpecField(s, "yarn_count", "30 furlongs"); }), "yarn_count");
+    EXPECT_EQ(test::fieldOf([&] { setSpecField(s, "relaxation_state", good); }), "(no error)") << good;
+  EXPECT_EQ(test::fieldOf([&] { setSpecField(s, "yarn_count", "30 furlongs"); }), "yarn_count");
   // Too short for any loop of this width and thickness.
   setSpecField(s, "stitch_length", "0.5");
-  EXPECT_EQ(fieldOf([&] { (void)resolveFabricSpec(s); }), "stitch_length");
+  EXPECT_EQ(test::fieldOf([&] { (void)resolveFabricSpec(s); }), "stitch_length");
   setSpecField(s, "stitch_length", "-1");
-  EXPECT_EQ(fieldOf([&] { s.validate(); }), "stitch_length");
-  EXPECT_EQ(fieldOf([&] { (void)resolveFabricSpec(s); }), "stitch_length");
+  EXPECT_EQ(test::fieldOf([&] { s.validate(); }), "stitch_length");
+  EXPECT_EQ(test::fieldOf([&] { (void)resolveFabricSpec(s); }), "stitch_length");
   FabricSpec t;
   setSpecField(t, "fibre_density", "0");
-  EXPECT_EQ(fieldOf([&] { t.validate(); }), "fibre_density");
+  EXPECT_EQ(test::fieldOf([&] { t.validate(); }), "fibre_density");
 }
 
 TEST(MachineSettings, SpecFileKeysAndRoundTrip) {
@@ -347,8 +337,8 @@ TEST(MachineSettings, SpecFileKeysAndRoundTrip) {
   EXPECT_EQ(s.relaxationState, RelaxationState::FullyRelaxed);
   EXPECT_EQ(s.yarnCount, (YarnCount{24.0, CountSystem::Ne}));
   EXPECT_EQ(s.fibreDensity, 1.52);
-  EXPECT_EQ(fieldOf([] { (void)applySpecJson(json::parse(R"({"yarn_count": 30})")); }), "yarn_count");
-  EXPECT_EQ(fieldOf([] { (void)applySpecJson(json::parse(R"({"yarn_tex": "30"})")); }), "yarn_tex");
+  EXPECT_EQ(test::fieldOf([] { (void)applySpecJson(json::parse(R"({"yarn_count": 30})")); }), "yarn_count");
+  EXPECT_EQ(test::fieldOf([] { (void)applySpecJson(json::parse(R"({"yarn_tex": "30"})")); }), "yarn_tex");
   // Written back, the derived W, C, H and d are left out so they are derived again.
   const FabricSpec resolved = resolveFabricSpec(s);
   const json back = specToJson(resolved);

@@ -6,21 +6,12 @@
 
 #include "knitsim/errors.hpp"
 #include "knitsim/spec.hpp"
+#include "test_support.hpp"
 
 namespace knitsim {
 namespace {
 
 namespace fs = std::filesystem;
-
-template <class F>
-std::string fieldOf(F&& f) {
-  try {
-    f();
-  } catch (const InvalidParameterError& e) {
-    return e.field();
-  }
-  return "(no error)";
-}
 
 TEST(Spec, CommandLineTextIsParsedStrictly) {
   FabricSpec s;
@@ -35,20 +26,20 @@ TEST(Spec, CommandLineTextIsParsedStrictly) {
   EXPECT_EQ(s.courseColors[1], (Rgb{0, 0, 1}));
 
   for (const char* bad : {"", "abc", "0.75mm", "nan", "inf", "-inf", "1,2", "0x1p3"})
-    EXPECT_EQ(fieldOf([&] { setSpecField(s, "loop_width", bad); }), "loop_width") << bad;
+    EXPECT_EQ(test::fieldOf([&] { setSpecField(s, "loop_width", bad); }), "loop_width") << bad;
   for (const char* bad : {"2.5", "0", "-1", "ten", "100001", "1e3"})
-    EXPECT_EQ(fieldOf([&] { setSpecField(s, "wales", bad); }), "wales") << bad;
+    EXPECT_EQ(test::fieldOf([&] { setSpecField(s, "wales", bad); }), "wales") << bad;
   for (const char* bad : {"1,2", "1,2,3,4", "1,,3", "a,b,c", "1,2,nan"})
-    EXPECT_EQ(fieldOf([&] { setSpecField(s, "origin", bad); }), "origin") << bad;
+    EXPECT_EQ(test::fieldOf([&] { setSpecField(s, "origin", bad); }), "origin") << bad;
   for (const char* bad : {"red", "#12345", "#gg0000", ""})
-    EXPECT_EQ(fieldOf([&] { setSpecField(s, "colors", bad); }), "colors") << bad;
-  EXPECT_EQ(fieldOf([&] { setSpecField(s, "loop_widht", "1"); }), "loop_widht");
+    EXPECT_EQ(test::fieldOf([&] { setSpecField(s, "colors", bad); }), "colors") << bad;
+  EXPECT_EQ(test::fieldOf([&] { setSpecField(s, "loop_widht", "1"); }), "loop_widht");
 }
 
 TEST(Spec, RangeChecksAreShared) {
   FabricSpec s;
   setSpecField(s, "thickness", "-0.1");  // parses; the range is validate()'s business
-  EXPECT_EQ(fieldOf([&] { s.validate(); }), "thickness");
+  EXPECT_EQ(test::fieldOf([&] { s.validate(); }), "thickness");
 }
 
 TEST(Spec, JsonKeysAndTypes) {
@@ -62,12 +53,12 @@ TEST(Spec, JsonKeysAndTypes) {
   EXPECT_EQ(s.origin, Vec3(1, 2, 3));
   EXPECT_EQ(s.courseYarnDiameters.size(), 2u);
 
-  EXPECT_EQ(fieldOf([] { (void)applySpecJson(json::parse(R"({"loop_widht": 1})")); }), "loop_widht");
-  EXPECT_EQ(fieldOf([] { (void)applySpecJson(json::parse(R"({"loop_width": "1"})")); }), "loop_width");
-  EXPECT_EQ(fieldOf([] { (void)applySpecJson(json::parse(R"({"courses": 2.5})")); }), "courses");
-  EXPECT_EQ(fieldOf([] { (void)applySpecJson(json::parse(R"({"courses": true})")); }), "courses");
-  EXPECT_EQ(fieldOf([] { (void)applySpecJson(json::parse(R"({"origin": [1, 2]})")); }), "origin");
-  EXPECT_EQ(fieldOf([] { (void)applySpecJson(json::parse(R"({"origin": "1,2,3"})")); }), "origin");
+  EXPECT_EQ(test::fieldOf([] { (void)applySpecJson(json::parse(R"({"loop_widht": 1})")); }), "loop_widht");
+  EXPECT_EQ(test::fieldOf([] { (void)applySpecJson(json::parse(R"({"loop_width": "1"})")); }), "loop_width");
+  EXPECT_EQ(test::fieldOf([] { (void)applySpecJson(json::parse(R"({"courses": 2.5})")); }), "courses");
+  EXPECT_EQ(test::fieldOf([] { (void)applySpecJson(json::parse(R"({"courses": true})")); }), "courses");
+  EXPECT_EQ(test::fieldOf([] { (void)applySpecJson(json::parse(R"({"origin": [1, 2]})")); }), "origin");
+  EXPECT_EQ(test::fieldOf([] { (void)applySpecJson(json::parse(R"({"origin": "1,2,3"})")); }), "origin");
   EXPECT_THROW((void)applySpecJson(json::parse("[1, 2]")), SpecFileError);
 
   // Round trip through specToJson.

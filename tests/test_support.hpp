@@ -7,6 +7,7 @@
 #include <ostream>
 #include <random>
 
+#include "knitsim/errors.hpp"
 #include "knitsim/fabric.hpp"
 
 namespace knitsim::test {
@@ -28,6 +29,17 @@ inline LoopParameters randomLoop(std::mt19937& rng) {
   p.thickness = p.loopWidth * in(0.1, 0.8);
   p.yarnDiameter = p.loopWidth * in(0.05, 0.4);
   return p;
+}
+
+//! The field named by the InvalidParameterError that `f` throws, or "(no error)".
+template <class F>
+std::string fieldOf(F&& f) {
+  try {
+    f();
+  } catch (const InvalidParameterError& e) {
+    return e.field();
+  }
+  return "(no error)";
 }
 
 }  // namespace knitsim::test

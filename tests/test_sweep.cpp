@@ -38,16 +38,6 @@ double polygonArea(const std::vector<Vec2>& p) {
   return twice / 2.0;
 }
 
-template <class F>
-std::string fieldOf(F&& f) {
-  try {
-    f();
-  } catch (const InvalidParameterError& e) {
-    return e.field();
-  }
-  return "<nothing thrown>";
-}
-
 // Length of one loop's centreline, by a fine polyline (error far below the 1% under test).
 double loopLength(const LoopCenterline& c) {
   double length = 0.0;
@@ -207,15 +197,15 @@ TEST(CrossSection, AspectOneIsTheCircleForEveryShape) {
 
 TEST(CrossSection, InvalidParametersNameTheirField) {
   for (double aspect : {0.99, 0.0, -1.0, kMaxAspect * 1.01, std::nan(""), double(INFINITY)})
-    EXPECT_EQ(fieldOf([&] { CrossSection{CrossSectionShape::Ellipse, aspect}.validate(); }), "aspect")
+    EXPECT_EQ(test::fieldOf([&] { CrossSection{CrossSectionShape::Ellipse, aspect}.validate(); }), "aspect")
         << aspect;
-  EXPECT_EQ(fieldOf([] { CrossSection{static_cast<CrossSectionShape>(9), 1.0}.validate(); }),
+  EXPECT_EQ(test::fieldOf([] { CrossSection{static_cast<CrossSectionShape>(9), 1.0}.validate(); }),
             "cross_section");
-  EXPECT_EQ(fieldOf([] { (void)CrossSection{}.outline(2, 1.0); }), "sides");
-  EXPECT_EQ(fieldOf([] { (void)CrossSection{}.outline(8, 0.0); }), "yarn_diameter");
-  EXPECT_EQ(fieldOf([] { (void)CrossSection{}.outline(8, std::nan("")); }), "yarn_diameter");
-  EXPECT_EQ(fieldOf([] { (void)parseCrossSectionShape("oval"); }), "cross_section");
-  EXPECT_EQ(fieldOf([] { (void)parseYarnStyle("rope"); }), "style");
+  EXPECT_EQ(test::fieldOf([] { (void)CrossSection{}.outline(2, 1.0); }), "sides");
+  EXPECT_EQ(test::fieldOf([] { (void)CrossSection{}.outline(8, 0.0); }), "yarn_diameter");
+  EXPECT_EQ(test::fieldOf([] { (void)CrossSection{}.outline(8, std::nan("")); }), "yarn_diameter");
+  EXPECT_EQ(test::fieldOf([] { (void)parseCrossSectionShape("oval"); }), "cross_section");
+  EXPECT_EQ(test::fieldOf([] { (void)parseYarnStyle("rope"); }), "style");
   for (CrossSectionShape shape : kShapes) EXPECT_EQ(parseCrossSectionShape(toString(shape)), shape);
   for (YarnStyle style : {YarnStyle::Tube, YarnStyle::Spheres})
     EXPECT_EQ(parseYarnStyle(toString(style)), style);
@@ -226,7 +216,7 @@ TEST(SweepOptions, InvalidOptionsNameTheirField) {
   const auto with = [](auto change) {
     SweepOptions o;
     change(o);
-    return fieldOf([&] { o.validate(); });
+    return test::fieldOf([&] { o.validate(); });
   };
   for (int s : {-1, 0, 3, kMaxSweepSamplesPerLoop + 1})
     EXPECT_EQ(with([&](SweepOptions& o) { o.samplesPerLoop = s; }), "samples_per_loop") << s;
@@ -239,11 +229,11 @@ TEST(SweepOptions, InvalidOptionsNameTheirField) {
   const Fabric fabric{FabricSpec{}};
   SweepOptions bad;
   bad.sides = 1;
-  EXPECT_EQ(fieldOf([&] { (void)sweepLoop(fabric, 0.2, bad); }), "sides");
-  EXPECT_EQ(fieldOf([&] { (void)sweepCourse(fabric, 0, bad); }), "sides");
-  EXPECT_EQ(fieldOf([&] { (void)sweepFabric(fabric, bad); }), "sides");
-  EXPECT_EQ(fieldOf([&] { (void)sweepLoop(fabric, -0.2, SweepOptions{}); }), "yarn_diameter");
-  EXPECT_EQ(fieldOf([&] { (void)loopFrames(fabric.centerline(), 2); }), "samples_per_loop");
+  EXPECT_EQ(test::fieldOf([&] { (void)sweepLoop(fabric, 0.2, bad); }), "sides");
+  EXPECT_EQ(test::fieldOf([&] { (void)sweepCourse(fabric, 0, bad); }), "sides");
+  EXPECT_EQ(test::fieldOf([&] { (void)sweepFabric(fabric, bad); }), "sides");
+  EXPECT_EQ(test::fieldOf([&] { (void)sweepLoop(fabric, -0.2, SweepOptions{}); }), "yarn_diameter");
+  EXPECT_EQ(test::fieldOf([&] { (void)loopFrames(fabric.centerline(), 2); }), "samples_per_loop");
   EXPECT_THROW((void)sweepCourse(fabric, fabric.courses(), SweepOptions{}), InvalidInputError);
 }
 
@@ -352,7 +342,7 @@ TEST(MinRadiusOfCurvature, ScalesWithTheLoopAndBoundsFinerSampling) {
     p.thickness *= lambda;
     EXPECT_NEAR(minRadiusOfCurvature(loopCenterline(p), 2048), lambda * r, 1e-9 * lambda * r) << p;
   }
-  EXPECT_EQ(fieldOf([] { (void)minRadiusOfCurvature(loopCenterline({}), 0); }), "samples_per_loop");
+  EXPECT_EQ(test::fieldOf([] { (void)minRadiusOfCurvature(loopCenterline({}), 0); }), "samples_per_loop");
 }
 
 // --- Meshes -------------------------------------------------------------------------------------

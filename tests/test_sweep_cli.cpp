@@ -5,6 +5,7 @@
 
 #include "knitsim/errors.hpp"
 #include "sweep_options.hpp"
+#include "test_support.hpp"
 
 namespace knitsim {
 namespace {
@@ -22,12 +23,7 @@ SweepOptions resolveArgs(std::vector<std::string> args) {
 }
 
 std::string fieldOf(std::vector<std::string> args) {
-  try {
-    (void)resolveArgs(std::move(args));
-  } catch (const InvalidParameterError& e) {
-    return e.field();
-  }
-  return "<nothing thrown>";
+  return test::fieldOf([&] { (void)resolveArgs(std::move(args)); });
 }
 
 TEST(SweepCliOptions, DefaultsAndValues) {
