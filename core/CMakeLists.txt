@@ -9,6 +9,7 @@ add_library(knitsim_core
   src/yarn_count.cpp
   src/machine_settings.cpp
   src/analysis.cpp
+  src/relax.cpp
   src/sweep.cpp
   src/io/export.cpp
   src/io/write_ply.cpp

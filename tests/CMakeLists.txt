@@ -36,6 +36,13 @@ target_compile_definitions(knitsim_analysis_tests PRIVATE KNITSIM_EXE="$<TARGET_
 add_dependencies(knitsim_analysis_tests knitsim)
 gtest_discover_tests(knitsim_analysis_tests DISCOVERY_TIMEOUT 60)
 
+# --relax: clearance, symmetry, continuity and crossing order of the relaxed loop, and the CLI.
+add_executable(knitsim_relax_tests test_relax.cpp)
+target_link_libraries(knitsim_relax_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_relax_tests PRIVATE KNITSIM_EXE="$<TARGET_FILE:knitsim>")
+add_dependencies(knitsim_relax_tests knitsim)
+gtest_discover_tests(knitsim_relax_tests DISCOVERY_TIMEOUT 60)
+
 # Mesh export: golden bytes, assimp read-back, the glTF-Validator (node, tools/gltf-validator) and
 # the export command.
 find_package(assimp REQUIRED)

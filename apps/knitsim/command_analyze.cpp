@@ -5,11 +5,13 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "fabric_options.hpp"
 #include "knitsim/analysis.hpp"
 #include "knitsim/errors.hpp"
 #include "knitsim/io.hpp"
+#include "knitsim/relax.hpp"
 
 namespace knitsim::cli {
 
@@ -42,6 +44,24 @@ std::string where(const CenterlinePoint& p) {
   return "loop (" + std::to_string(p.course) + ", " + std::to_string(p.wale) + ") t=" +
          fixed(p.parameter) + " at (" + fixed(p.position.x()) + ", " + fixed(p.position.y()) +
          ", " + fixed(p.position.z()) + ") mm";
+}
+
+std::string pointList(const std::vector<int>& ids) {
+  std::string text;
+  for (int id : ids) text += (text.empty() ? "P" : " P") + std::to_string(id);
+  return text.empty() ? "none" : text;
+}
+
+void writeRelaxation(std::ostream& out, const RelaxationReport& r) {
+  row(out, "relaxation", "", "(--relax: data points moved until clearance >= d)");
+  row(out, "  clearance before", fixed(r.clearanceBefore, 6), "mm");
+  row(out, "  clearance after", fixed(r.clearanceAfter, 6), "mm (target " +
+                                                              fixed(r.targetClearance, 6) + ")");
+  row(out, "  max displacement", fixed(r.maxDisplacement, 6), "mm");
+  row(out, "  rms displacement", fixed(r.rmsDisplacement, 6), "mm (over the 17 data points)");
+  row(out, "  moved points", std::to_string(r.movedPoints.size()), pointList(r.movedPoints));
+  row(out, "  crossings kept", std::to_string(r.crossingCount),
+      "same yarn in front at each (loop (0, 0) against its neighbours)");
 }
 
 void writeTable(std::ostream& out, const FabricAnalysis& a) {
@@ -103,8 +123,15 @@ void addAnalyzeCommand(CLI::App& app, Action& action) {
       const Fabric fabric(state->fabric.resolve());
       const FabricAnalysis analysis = analyzeFabric(fabric);
       writeOutput(state->output, [&](std::ostream& out) {
-        if (state->json) out << analysisToJson(analysis).dump(2) << '\n';
-        else writeTable(out, analysis);
+        if (state->json) {
+          nlohmann::json j = analysisToJson(analysis);
+          const auto& relaxation = fabric.relaxation();
+          j["relaxation"] = relaxation ? relaxationToJson(*relaxation) : nlohmann::json(nullptr);
+          out << j.dump(2) << '\n';
+        } else {
+          writeTable(out, analysis);
+          if (fabric.relaxation()) writeRelaxation(out, *fabric.relaxation());
+        }
       });
       if (state->strict && analysis.interpenetrating)
         throw PhysicalValidityError(

@@ -17,6 +17,13 @@ void FabricOptions::addTo(CLI::App& command) {
     if (auto it = defaultJson.find(std::string(key.key)); it != defaultJson.end())
       help += " [default: " + it->dump() + "]";
     const std::string k(key.key);
+    if (key.kind == SpecValueKind::Flag) {
+      // A flag names no value; it reaches the library as the text "true".
+      options_[k] = command.add_flag_function(
+                               names, [this, k](std::int64_t) { values_[k] = "true"; }, help)
+                        ->group("Fabric");
+      continue;
+    }
     // Taken as text and parsed by the library, so a spec file and the command line give the same
     // messages for the same mistakes.
     options_[k] = command.add_option(names, values_[k], help)->option_text("TEXT")->group("Fabric");

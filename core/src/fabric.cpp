@@ -15,6 +15,17 @@ namespace {
 
 size_t idx(long i) { return static_cast<size_t>(i); }
 
+double largestDiameter(const FabricSpec& spec) {
+  double d = spec.courseYarnDiameters.empty() ? spec.loop.yarnDiameter : 0.0;
+  for (double c : spec.courseYarnDiameters) d = std::max(d, c);
+  return d;
+}
+
+std::optional<RelaxationReport> relaxed(const FabricSpec& spec) {
+  if (!spec.relax) return std::nullopt;
+  return relaxLoop(spec.loop, largestDiameter(spec), spec.dataPointDisplacements);
+}
+
 int hexDigit(char c) {
   if (c >= '0' && c <= '9') return c - '0';
   if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -90,6 +101,9 @@ void FabricSpec::validate() const {
     msg << "must be a finite density in g/cm³ greater than 0, got " << fibreDensity;
     throw InvalidParameterError("fibre_density", msg.str());
   }
+  for (const Vec3& d : dataPointDisplacements)
+    if (!d.allFinite())
+      throw InvalidParameterError("data_point_displacements", "must be finite vectors in mm");
   for (double d : courseYarnDiameters) {
     if (!std::isfinite(d) || d <= 0.0) {
       std::ostringstream msg;
@@ -100,7 +114,12 @@ void FabricSpec::validate() const {
 }
 
 Fabric::Fabric(FabricSpec spec)
-    : spec_((spec.validate(), std::move(spec))), centerline_(loopCenterline(spec_.loop)) {
+    : spec_((spec.validate(), std::move(spec))),
+      relaxation_(relaxed(spec_)),
+      dataPoints_(loopDataPoints(spec_.loop, relaxation_ ? relaxation_->displacements
+                                                         : spec_.dataPointDisplacements)),
+      centerline_(loopCenterline(spec_.loop, relaxation_ ? relaxation_->displacements
+                                                         : spec_.dataPointDisplacements)) {
   // One yarn per (colour, diameter) pair of the stripe cycle: course i takes entry i mod cycle.
   const size_t colors = std::max<size_t>(1, spec_.courseColors.size());
   const size_t diameters = std::max<size_t>(1, spec_.courseYarnDiameters.size());
@@ -159,7 +178,9 @@ NurbsCurve Fabric::courseCurve(int course) const {
 
 std::vector<Vec3> Fabric::courseDataPoints(int course) const {
   checkCell(course, 0);
-  const auto loop = loopPathPoints(spec_.loop, spec_.origin + loopOffset(course, 0));
+  const Vec3 shift = spec_.origin + loopOffset(course, 0);
+  std::array<Vec3, kLoopDataPointCount> loop;
+  for (size_t k = 0; k < kPathOrder.size(); ++k) loop[k] = dataPoints_[idx(kPathOrder[k])] + shift;
   std::vector<Vec3> points;
   points.reserve(idx(16L * wales() + 1));
   for (int j = 0; j < wales(); ++j)

@@ -83,13 +83,15 @@ void writeOutput(const std::string& path, const std::function<void(std::ostream&
 }
 
 void writeDataPointsCsv(std::ostream& out, const Fabric& fabric) {
-  const auto points = loopDataPoints(fabric.loop(), fabric.spec().origin);
+  // The fabric's own points: moved ones when it was relaxed.
+  const auto& points = fabric.dataPoints();
+  const Vec3& origin = fabric.spec().origin;
   std::string text = "id,x,y,z\n";
   for (size_t id = 0; id < points.size(); ++id) {
     text += std::to_string(id);
     for (int k = 0; k < 3; ++k) {
       text += ',';
-      appendNumber(text, points[id][k]);
+      appendNumber(text, points[id][k] + origin[k]);
     }
     text += '\n';
   }

@@ -51,9 +51,42 @@ std::array<Vec3, kLoopDataPointCount> loopPathPoints(const LoopParameters& loop,
   return points;
 }
 
+LoopDisplacements zeroDisplacements() {
+  LoopDisplacements zero;
+  zero.fill(Vec3::Zero());
+  return zero;
+}
+
+std::array<Vec3, kLoopDataPointCount> loopDataPoints(const LoopParameters& loop,
+                                                     const LoopDisplacements& displacements,
+                                                     const Vec3& origin) {
+  auto points = loopDataPoints(loop, origin);
+  for (size_t id = 0; id < points.size(); ++id) points[id] += displacements[id];
+  // P8 is the next loop's P0.
+  points[8] = points[0] + Vec3(loop.loopWidth, 0.0, 0.0);
+  return points;
+}
+
+std::array<Vec3, kLoopDataPointCount> loopPathPoints(const LoopParameters& loop,
+                                                     const LoopDisplacements& displacements,
+                                                     const Vec3& origin) {
+  const auto byId = loopDataPoints(loop, displacements, origin);
+  std::array<Vec3, kLoopDataPointCount> points;
+  for (size_t k = 0; k < kPathOrder.size(); ++k) points[k] = byId[static_cast<size_t>(kPathOrder[k])];
+  return points;
+}
+
 LoopCenterline loopCenterline(const LoopParameters& loop, const Vec3& origin, ParameterMethod method) {
+  return loopCenterline(loop, zeroDisplacements(), origin, method);
+}
+
+LoopCenterline loopCenterline(const LoopParameters& loop, const LoopDisplacements& displacements,
+                              const Vec3& origin, ParameterMethod method) {
   loop.validate();
-  const auto path = loopPathPoints(loop, origin);
+  for (const Vec3& d : displacements)
+    if (!d.allFinite())
+      throw InvalidParameterError("data_point_displacements", "must be finite vectors in mm");
+  const auto path = loopPathPoints(loop, displacements, origin);
   const Vec3 drift(loop.loopWidth, 0.0, 0.0);
   PeriodicInterpolation fit =
       interpolatePeriodic(std::span<const Vec3>(path.data(), path.size() - 1), drift, 3, method);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -50,6 +51,9 @@ constexpr std::array kKeys = {
             "yarn linear density in tex (g/km), the same as --yarn-count <N>tex"},
     SpecKey{"fibre_density", "--fibre-density", "", SpecValueKind::Number,
             "fibre density in g/cm³ for d from the count (default 1.54, cotton)"},
+    SpecKey{"relax", "--relax", "", SpecValueKind::Flag,
+            "move the loop's data points as little as possible until the yarns no longer "
+            "interpenetrate (clearance >= d), keeping symmetry and which yarn is in front"},
 };
 
 std::string inQuotes(std::string_view s) { return "'" + std::string(s) + "'"; }
@@ -161,6 +165,13 @@ void setFromJson(FabricSpec& spec, const SpecKey& key, const json& value) {
       setSpecField(spec, key.key, value.get<std::string>());
       return;
     }
+    case SpecValueKind::Flag: {
+      if (!value.is_boolean())
+        throw InvalidParameterError(field, "must be true or false (a JSON boolean), got " +
+                                               value.dump());
+      spec.relax = value.get<bool>();
+      return;
+    }
     case SpecValueKind::Count: {
       const long limit = field == "courses" ? kMaxCourses : kMaxWales;
       const std::string allowed = "a whole number from 1 to " + std::to_string(limit);
@@ -259,6 +270,15 @@ void setSpecField(FabricSpec& spec, std::string_view keyName, const std::string&
       (field == "courses" ? spec.courses : spec.wales) = v;
       return;
     }
+    case SpecValueKind::Flag: {
+      std::string t = trim(text);
+      std::transform(t.begin(), t.end(), t.begin(),
+                     [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+      if (t == "true" || t == "1" || t == "yes" || t == "on") spec.relax = true;
+      else if (t == "false" || t == "0" || t == "no" || t == "off") spec.relax = false;
+      else throw InvalidParameterError(field, "must be true or false, got " + inQuotes(text));
+      return;
+    }
     case SpecValueKind::Point: spec.origin = parsePoint(field, text); return;
     case SpecValueKind::ColorList: {
       std::vector<Rgb> colors;
@@ -349,6 +369,7 @@ json specToJson(const FabricSpec& spec) {
     j["colors"] = colors;
   }
   if (!spec.courseYarnDiameters.empty()) j["yarn_diameters"] = spec.courseYarnDiameters;
+  if (spec.relax) j["relax"] = true;
   return j;
 }
 

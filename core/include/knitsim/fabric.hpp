@@ -13,6 +13,7 @@
 #include "knitsim/loop_model.hpp"
 #include "knitsim/machine_settings.hpp"
 #include "knitsim/nurbs.hpp"
+#include "knitsim/relax.hpp"
 #include "knitsim/yarn_count.hpp"
 
 namespace knitsim {
@@ -66,6 +67,11 @@ struct FabricSpec {
   RelaxationState relaxationState = RelaxationState::DryRelaxed;  //!< picks Munden's constants
   std::optional<YarnCount> yarnCount;     //!< linear density; gives d unless d is set explicitly
   double fibreDensity = kCottonDensity;   //!< g/cm³, for d from the count
+  //! Move the data points until the yarns clear each other (relaxLoop, knitsim/relax.hpp): the
+  //! Fabric's centreline is then the relaxed one, for every consumer.
+  bool relax = false;
+  //! The data points' displacements from Table I, id order (not a spec key); relax starts here.
+  LoopDisplacements dataPointDisplacements = zeroDisplacements();
   //! Spec keys set by a spec file or the command line: they win over derived values.
   std::set<std::string, std::less<>> explicitKeys;
 
@@ -75,7 +81,9 @@ struct FabricSpec {
 
 class Fabric {
  public:
-  //! Validates the spec, lays out the stitch cells and computes the loop centreline once.
+  //! Validates the spec, lays out the stitch cells and computes the loop centreline once: through
+  //! the data points moved by spec.dataPointDisplacements, or by relaxLoop when spec.relax (then
+  //! for the largest of the yarns' diameters; relaxLoop's InvalidParameterError("relax") passes).
   explicit Fabric(FabricSpec spec);
 
   [[nodiscard]] const FabricSpec& spec() const noexcept { return spec_; }
@@ -97,6 +105,16 @@ class Fabric {
   //! spec().origin + loopOffset(i, j).
   [[nodiscard]] const LoopCenterline& centerline() const noexcept { return centerline_; }
 
+  //! The data points of loop (0, 0) in id order, with P0 at (0, 0, 0) before its displacement,
+  //! displacements included: the points the centreline passes through.
+  [[nodiscard]] const std::array<Vec3, kLoopDataPointCount>& dataPoints() const noexcept {
+    return dataPoints_;
+  }
+  //! What relaxLoop did, when spec().relax; empty otherwise.
+  [[nodiscard]] const std::optional<RelaxationReport>& relaxation() const noexcept {
+    return relaxation_;
+  }
+
   //! Course i's yarn: one cubic curve on u in [0, n] through its 16·n + 1 data points.
   [[nodiscard]] NurbsCurve courseCurve(int course) const;
   //! The course's data points in path order, 16·n + 1 of them.
@@ -110,6 +128,8 @@ class Fabric {
   void checkCell(int course, int wale) const;
 
   FabricSpec spec_;
+  std::optional<RelaxationReport> relaxation_;
+  std::array<Vec3, kLoopDataPointCount> dataPoints_;  // id order, displacements included
   std::vector<Yarn> yarns_;
   std::vector<Stitch> stitches_;  // course-major: index i·n + j
   LoopCenterline centerline_;

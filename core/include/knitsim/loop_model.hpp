@@ -37,6 +37,13 @@ inline constexpr std::array<std::array<double, 2>, kLoopDataPointCount> kTableI 
 inline constexpr std::array<int, kLoopDataPointCount> kPathOrder = {
     0, 9, 1, 10, 2, 11, 3, 12, 4, 13, 5, 14, 6, 15, 7, 16, 8};
 
+//! Displacements of the data points P0..P16, in id order, in mm: what `--relax` (knitsim/relax.hpp)
+//! moves the paper's points by. All zero is the paper's loop.
+using LoopDisplacements = std::array<Vec3, kLoopDataPointCount>;
+
+//! All zero.
+[[nodiscard]] LoopDisplacements zeroDisplacements();
+
 //! Data point P_id of a loop whose P0 sits at `origin` (Table I).
 [[nodiscard]] Vec3 loopDataPoint(const LoopParameters& loop, int id, const Vec3& origin = Vec3::Zero());
 
@@ -44,9 +51,19 @@ inline constexpr std::array<int, kLoopDataPointCount> kPathOrder = {
 [[nodiscard]] std::array<Vec3, kLoopDataPointCount> loopDataPoints(const LoopParameters& loop,
                                                                    const Vec3& origin = Vec3::Zero());
 
+//! P0..P16 in id order, each moved by its displacement.
+[[nodiscard]] std::array<Vec3, kLoopDataPointCount> loopDataPoints(
+    const LoopParameters& loop, const LoopDisplacements& displacements,
+    const Vec3& origin = Vec3::Zero());
+
 //! P0..P16 in the order the yarn passes them (kPathOrder); the last is P8 = P0 + (W, 0, 0).
 [[nodiscard]] std::array<Vec3, kLoopDataPointCount> loopPathPoints(const LoopParameters& loop,
                                                                    const Vec3& origin = Vec3::Zero());
+//! The same with the data points moved by `displacements` (id order). P8 is P0 + (W, 0, 0) moved by
+//! P0's displacement, whatever P8's own entry says: the next loop starts where this one ends.
+[[nodiscard]] std::array<Vec3, kLoopDataPointCount> loopPathPoints(
+    const LoopParameters& loop, const LoopDisplacements& displacements,
+    const Vec3& origin = Vec3::Zero());
 
 //! The centreline of one loop as a periodic cubic curve with drift (W, 0, 0): one period per loop,
 //! u in [j, j+1] is loop j, and u = k-th data parameter (+ j) meets the k-th path point (+ j·W).
@@ -56,6 +73,13 @@ struct LoopCenterline {
   std::array<double, kLoopDataPointCount> dataParameters;  //!< in path order, last = 1
 };
 [[nodiscard]] LoopCenterline loopCenterline(const LoopParameters& loop,
+                                            const Vec3& origin = Vec3::Zero(),
+                                            ParameterMethod method = ParameterMethod::ChordLength);
+//! The centreline through the data points moved by `displacements` (id order): still periodic
+//! and C2, since the moved points are interpolated the same way. Throws InvalidParameterError
+//! ("data_point_displacements") when a displacement is not finite.
+[[nodiscard]] LoopCenterline loopCenterline(const LoopParameters& loop,
+                                            const LoopDisplacements& displacements,
                                             const Vec3& origin = Vec3::Zero(),
                                             ParameterMethod method = ParameterMethod::ChordLength);
 

@@ -21,6 +21,7 @@ enum class SpecValueKind {
   LengthList,  //!< lengths in mm
   Number,      //!< a number in the unit the help names (tex, g/cm³)
   Text,        //!< a word or a value with its unit ("dry-relaxed", "30Ne"), parsed by the key
+  Flag,        //!< true or false: a JSON boolean, a flag without a value on the command line
 };
 
 struct SpecKey {

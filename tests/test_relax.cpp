@@ -1,0 +1,286 @@
+// --relax: the data points moved until the yarns clear each other, with the loop's symmetry,
+// periodicity, C2 continuity and intermeshing (which yarn is in front at each crossing) kept.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+#include "knitsim/analysis.hpp"
+#include "knitsim/errors.hpp"
+#include "knitsim/relax.hpp"
+#include "knitsim/spec.hpp"
+#include "process.hpp"
+#include "test_support.hpp"
+
+namespace knitsim {
+namespace {
+
+size_t idx(int i) {
+  return static_cast<size_t>(i);
+}
+
+// Loops drawn from the documented valid range (relax.hpp), yarns thick enough to collide.
+LoopParameters randomRelaxLoop(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const auto in = [&](double lo, double hi) { return lo + (hi - lo) * u01(rng); };
+  LoopParameters p;
+  p.loopWidth = in(0.3, 3.0);
+  p.loopHeight = p.loopWidth * in(kRelaxHeightRatio[0], kRelaxHeightRatio[1]);
+  p.courseSpacing = p.loopHeight * in(kRelaxSpacingRatio[0], kRelaxSpacingRatio[1]);
+  p.thickness = p.loopWidth * in(kRelaxThicknessRatio[0], kRelaxThicknessRatio[1]);
+  p.yarnDiameter = p.loopWidth * in(0.12, kRelaxMaxDiameterRatio);
+  return p;
+}
+
+double clearanceOf(const LoopParameters& loop, const LoopDisplacements& displacements) {
+  FabricSpec spec;
+  spec.loop = loop;
+  spec.dataPointDisplacements = displacements;
+  return minimumClearance(Fabric(spec)).distance;
+}
+
+double sumOfSquares(const LoopDisplacements& displacements) {
+  double sum = 0.0;
+  for (const Vec3& d : displacements) sum += d.squaredNorm();
+  return sum;
+}
+
+// A naive relaxation to compare with: every point pushed along z by a·sin(2π·y/H) (heads back,
+// lower legs forward), a found by bisection as the smallest that clears d. Empty when no a up to
+// 2·T does.
+std::optional<LoopDisplacements> naiveRelaxation(const LoopParameters& loop) {
+  const auto push = [&](double a) {
+    LoopDisplacements d = zeroDisplacements();
+    for (int id = 0; id < kLoopDataPointCount; ++id)
+      d[idx(id)].z() = a * std::sin(2.0 * std::numbers::pi * kTableI[idx(id)][1]);
+    return d;
+  };
+  double lo = 0.0;
+  double hi = 2.0 * loop.thickness;
+  if (clearanceOf(loop, push(hi)) < loop.yarnDiameter) return std::nullopt;
+  for (int k = 0; k < 30; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (clearanceOf(loop, push(mid)) >= loop.yarnDiameter ? hi : lo) = mid;
+  }
+  return push(hi);
+}
+
+TEST(Relax, ClearsTheYarnAndKeepsSymmetryJointsAndCrossings) {
+  std::mt19937 rng(test::testSeed(61));
+  for (int trial = 0; trial < 8; ++trial) {
+    const LoopParameters p = randomRelaxLoop(rng);
+    FabricSpec spec;
+    spec.loop = p;
+    spec.relax = true;
+    const Fabric fabric(spec);
+    ASSERT_TRUE(fabric.relaxation().has_value()) << p;
+    const RelaxationReport& r = *fabric.relaxation();
+    // The fabric's own clearance, computed afresh from its centreline.
+    const double clearance = minimumClearance(fabric).distance;
+    EXPECT_GE(clearance, p.yarnDiameter) << p << " seed " << test::testSeed(61);
+    EXPECT_NEAR(clearance, r.clearanceAfter, 1e-12) << p;
+    EXPECT_GE(r.clearanceAfter, r.targetClearance) << p;
+
+    // The same yarn in front at every crossing.
+    const auto before = yarnCrossings(loopCenterline(p), p.courseSpacing);
+    const auto after = yarnCrossings(fabric.centerline(), p.courseSpacing);
+    EXPECT_FALSE(before.empty()) << p;
+    EXPECT_TRUE(sameCrossingOrder(before, after))
+        << p << ": " << before.size() << " crossings before, " << after.size() << " after";
+
+    // Mirror symmetry about x = W/2, joints P0 and P8 fixed, P4 on the symmetry line.
+    const LoopDisplacements& d = r.displacements;
+    for (const auto& [a, b] : kMirrorPairs) {
+      EXPECT_NEAR(d[idx(a)].x(), -d[idx(b)].x(), 1e-15) << p << " pair " << a << "," << b;
+      EXPECT_NEAR(d[idx(a)].y(), d[idx(b)].y(), 1e-15) << p;
+      EXPECT_NEAR(d[idx(a)].z(), d[idx(b)].z(), 1e-15) << p;
+    }
+    EXPECT_EQ(d[0], Vec3::Zero()) << p;
+    EXPECT_EQ(d[8], Vec3::Zero()) << p;
+    EXPECT_EQ(d[4].x(), 0.0) << p;
+    if (r.clearanceBefore < p.yarnDiameter) {
+      EXPECT_GT(r.maxDisplacement, 0.0) << p;
+    }
+    EXPECT_LT(r.maxDisplacement, 0.5 * p.yarnDiameter) << p;
+
+    // Periodic and C2: the curve passes through the moved points, and the one-sided derivatives
+    // agree at the joint between two loops.
+    const LoopCenterline& c = fabric.centerline();
+    for (size_t k = 0; k < kPathOrder.size(); ++k) {
+      const Vec3 expected = fabric.dataPoints()[idx(kPathOrder[k])];
+      EXPECT_LT((c.curve.point(c.dataParameters[k]) - expected).norm(), 1e-12) << p << " k " << k;
+    }
+    const auto left = c.curve.derivatives(1.0, 2, KnotSide::Left);
+    const auto right = c.curve.derivatives(1.0, 2, KnotSide::Right);
+    for (size_t order = 0; order < 3; ++order)
+      EXPECT_LT((left[order] - right[order]).norm(), 1e-9 * (1.0 + right[order].norm()))
+          << p << " derivative " << order;
+    EXPECT_LT((c.curve.point(1.0) - Vec3(p.loopWidth, 0.0, 0.0)).norm(), 1e-12) << p;
+  }
+}
+
+TEST(Relax, MovesLessThanANaiveZPush) {
+  std::mt19937 rng(test::testSeed(62));
+  int compared = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    const LoopParameters p = randomRelaxLoop(rng);
+    const RelaxationReport r = relaxLoop(p, p.yarnDiameter);
+    const auto naive = naiveRelaxation(p);
+    if (!naive) continue;
+    ++compared;
+    EXPECT_LT(sumOfSquares(r.displacements), sumOfSquares(*naive))
+        << p << " seed " << test::testSeed(62);
+  }
+  EXPECT_GT(compared, 0);
+}
+
+TEST(Relax, NothingMovesWhenTheYarnAlreadyClears) {
+  std::mt19937 rng(test::testSeed(63));
+  for (int trial = 0; trial < 4; ++trial) {
+    LoopParameters p = randomRelaxLoop(rng);
+    const double clearance = clearanceOf(p, zeroDisplacements());
+    p.yarnDiameter = 0.9 * clearance;
+    const RelaxationReport r = relaxLoop(p, p.yarnDiameter);
+    EXPECT_EQ(sumOfSquares(r.displacements), 0.0) << p;
+    EXPECT_TRUE(r.movedPoints.empty()) << p;
+    EXPECT_EQ(r.iterations, 0) << p;
+    EXPECT_EQ(r.clearanceAfter, r.clearanceBefore) << p;
+  }
+}
+
+TEST(Relax, DefaultJerseyMovesPointsByMicrometres) {
+  const LoopParameters p;
+  const RelaxationReport r = relaxLoop(p, p.yarnDiameter);
+  EXPECT_LT(r.clearanceBefore, p.yarnDiameter);  // the paper's loop collides (validation.md)
+  EXPECT_GE(r.clearanceAfter, p.yarnDiameter);
+  EXPECT_GT(r.maxDisplacement, 1e-4);
+  EXPECT_LT(r.maxDisplacement, 0.05);
+  EXPECT_FALSE(r.movedPoints.empty());
+  const nlohmann::json j = relaxationToJson(r);
+  EXPECT_EQ(j["moved_points"].size(), r.movedPoints.size());
+  EXPECT_EQ(j["displacements_mm"].size(), 17U);
+  EXPECT_DOUBLE_EQ(j["max_displacement_mm"].get<double>(), r.maxDisplacement);
+}
+
+TEST(Relax, OutsideTheRangeThrowsNamingRelax) {
+  LoopParameters p;
+  p.yarnDiameter = 1.5 * p.loopWidth;  // thicker than a wale is wide: nothing can clear it
+  try {
+    (void)relaxLoop(p, p.yarnDiameter);
+    FAIL() << "no error for d = 1.5 W";
+  } catch (const InvalidParameterError& e) {
+    EXPECT_EQ(e.field(), "relax");
+    EXPECT_NE(std::string(e.what()).find("d/W <="), std::string::npos) << e.what();
+  }
+}
+
+// ---- crossings ---------------------------------------------------------------------------------
+
+TEST(Crossings, AreWhereTheProjectionsMeet) {
+  std::mt19937 rng(test::testSeed(64));
+  for (int trial = 0; trial < 6; ++trial) {
+    const LoopParameters p = test::randomLoop(rng);
+    const LoopCenterline c = loopCenterline(p);
+    const auto crossings = yarnCrossings(c, p.courseSpacing);
+    EXPECT_FALSE(crossings.empty()) << p;
+    for (const Crossing& x : crossings) {
+      const Vec3 a = c.curve.point(x.u);
+      const Vec3 b = c.curve.point(x.v + x.wale) + Vec3(0.0, x.course * p.courseSpacing, 0.0);
+      EXPECT_LT((a - b).head<2>().norm(), 1e-9) << p << " course " << x.course;
+      EXPECT_NEAR(a.z() - b.z(), x.zGap, 1e-12) << p;
+      EXPECT_GT(std::abs(x.zGap), 0.0) << p;
+    }
+    // Mirror symmetry: the crossings come in mirrored pairs with the same yarn in front.
+    int front = 0;
+    for (const Crossing& x : crossings) front += x.firstInFront() ? 1 : -1;
+    EXPECT_EQ(crossings.size() % 2, 0U) << p;
+    EXPECT_EQ(front % 2, 0) << p;
+  }
+}
+
+TEST(Crossings, OrderComparisonSeesAFlip) {
+  const LoopParameters p;
+  const auto crossings = yarnCrossings(loopCenterline(p), p.courseSpacing);
+  ASSERT_FALSE(crossings.empty());
+  EXPECT_TRUE(sameCrossingOrder(crossings, crossings));
+  auto flipped = crossings;
+  flipped[0].zGap = -flipped[0].zGap;
+  EXPECT_FALSE(sameCrossingOrder(crossings, flipped));
+  auto fewer = crossings;
+  fewer.pop_back();
+  EXPECT_FALSE(sameCrossingOrder(crossings, fewer));
+  // Pushing the heads forward through the next course's legs flips crossings.
+  LoopDisplacements d = zeroDisplacements();
+  for (int id : {3, 4, 5, 11, 12, 13, 14}) d[idx(id)].z() = 3.0 * p.thickness;
+  EXPECT_FALSE(sameCrossingOrder(crossings, yarnCrossings(loopCenterline(p, d), p.courseSpacing)));
+  EXPECT_THROW((void)yarnCrossings(loopCenterline(p), p.courseSpacing, 4), InvalidParameterError);
+}
+
+// ---- spec key and command line -----------------------------------------------------------------
+
+TEST(RelaxSpec, JsonAndTextForms) {
+  EXPECT_TRUE(applySpecJson(nlohmann::json{{"relax", true}}).relax);
+  EXPECT_FALSE(applySpecJson(nlohmann::json{{"relax", false}}).relax);
+  try {
+    (void)applySpecJson(nlohmann::json{{"relax", 1}});
+    FAIL();
+  } catch (const InvalidParameterError& e) {
+    EXPECT_EQ(e.field(), "relax");
+  }
+  FabricSpec spec;
+  setSpecField(spec, "relax", "true");
+  EXPECT_TRUE(spec.relax);
+  EXPECT_EQ(specToJson(spec)["relax"], true);
+  EXPECT_TRUE(applySpecJson(specToJson(spec)).relax);
+  EXPECT_THROW(setSpecField(spec, "relax", "maybe"), InvalidParameterError);
+}
+
+test::ProcessResult knitsim(const std::string& args) {
+  return test::runCommand(std::string("'") + KNITSIM_EXE + "' " + args);
+}
+
+TEST(RelaxCli, AnalyzeReportsTheRelaxation) {
+  const auto plain = knitsim("analyze --json");
+  ASSERT_EQ(plain.exitCode, 0) << plain.err;
+  const auto p = nlohmann::json::parse(plain.out);
+  EXPECT_TRUE(p["interpenetrating"].get<bool>());
+  EXPECT_TRUE(p["relaxation"].is_null());
+
+  const auto relaxed = knitsim("analyze --relax --json");
+  ASSERT_EQ(relaxed.exitCode, 0) << relaxed.err;
+  const auto r = nlohmann::json::parse(relaxed.out);
+  EXPECT_FALSE(r["interpenetrating"].get<bool>());
+  EXPECT_GE(r["min_clearance_mm"].get<double>(), r["yarn_diameter_mm"].get<double>());
+  const auto& x = r["relaxation"];
+  ASSERT_TRUE(x.is_object());
+  EXPECT_GT(x["max_displacement_mm"].get<double>(), 0.0);
+  EXPECT_NEAR(x["clearance_before_mm"].get<double>(), p["min_clearance_mm"].get<double>(), 1e-12);
+  EXPECT_NEAR(x["clearance_after_mm"].get<double>(), r["min_clearance_mm"].get<double>(), 1e-12);
+  EXPECT_FALSE(x["moved_points"].empty());
+
+  const auto table = knitsim("analyze --relax --strict");
+  EXPECT_EQ(table.exitCode, 0) << table.err;
+  EXPECT_NE(table.out.find("max displacement"), std::string::npos) << table.out;
+}
+
+TEST(RelaxCli, EverySubcommandTakesRelax) {
+  const auto plain = knitsim("points");
+  const auto relaxed = knitsim("points --relax");
+  ASSERT_EQ(plain.exitCode, 0) << plain.err;
+  ASSERT_EQ(relaxed.exitCode, 0) << relaxed.err;
+  EXPECT_NE(plain.out, relaxed.out);  // the moved points
+  for (const char* command : {"curve", "path"}) {
+    const auto r = knitsim(std::string(command) + " --relax -m 2 -n 2");
+    EXPECT_EQ(r.exitCode, 0) << command << ": " << r.err;
+  }
+  const auto bad = knitsim("analyze --relax -d 1.2");
+  EXPECT_EQ(bad.exitCode, 2) << bad.err;
+  EXPECT_NE(bad.err.find("relax"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace knitsim
