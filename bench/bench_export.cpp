@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <fstream>
 #include <ostream>
 #include <streambuf>
 
@@ -88,6 +89,27 @@ void exportSizes(benchmark::internal::Benchmark* b) {
   for (const int n : {10, 100}) b->Args({kObj, n});
 }
 BENCHMARK(BM_ExportFile)->Apply(exportSizes)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The kernel's side alone: the same number of bytes of zeros written to a file in /dev/shm in 4 MiB
+// pieces, as dd would. What tmpfs can take on this machine: the ceiling for BM_ExportFile.
+void BM_ShmWrite(benchmark::State& state) {
+  const auto bytes = static_cast<std::size_t>(state.range(0)) << 20;
+  const std::string piece(std::size_t{4} << 20, '\0');
+  const fs::path path = fs::path("/dev/shm") / ("knitsim_bench_" + std::to_string(::getpid()));
+  for (auto _ : state) {
+    {
+      std::ofstream out(path, std::ios::binary);
+      for (std::size_t done = 0; done < bytes; done += piece.size())
+        out.write(piece.data(), static_cast<std::streamsize>(piece.size()));
+    }
+    state.PauseTiming();
+    fs::remove(path);
+    state.ResumeTiming();
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(bytes) * static_cast<int64_t>(state.iterations()));
+}
+// MiB: about the PLY of 100 × 100 and of 300 × 300 loops.
+BENCHMARK(BM_ShmWrite)->Arg(560)->Arg(5040)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A stream that counts what it is given and keeps nothing.
 class DiscardingBuffer : public std::streambuf {

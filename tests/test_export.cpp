@@ -768,6 +768,33 @@ TEST(StreamingExport, SameBytesAsTheSceneWriters) {
   }
 }
 
+// A reused sweeper gives sweepCourse's mesh, course after course, in any order, across yarns of
+// different diameters.
+TEST(StreamingExport, CourseSweeperMatchesSweepCourse) {
+  const std::uint32_t seed = test::testSeed(12);
+  std::mt19937 rng(seed);
+  for (int trial = 0; trial < 6; ++trial) {
+    std::string described;
+    const Fabric fabric = randomStripedFabric(rng, described);
+    SweepOptions options = smallSweep();
+    if (trial % 3 == 2) options.style = YarnStyle::Spheres;
+    CourseSweeper sweeper(fabric, options);
+    std::uniform_int_distribution<int> pick(0, fabric.courses() - 1);
+    for (int k = 0; k < 8; ++k) {
+      const int i = pick(rng);
+      const TriangleMesh& got = sweeper.sweep(i);
+      const TriangleMesh expected = sweepCourse(fabric, i, options);
+      const std::string context = "seed " + std::to_string(seed) + " trial " +
+                                  std::to_string(trial) + " course " + std::to_string(i) + ": " +
+                                  described;
+      EXPECT_EQ(got.positions, expected.positions) << context;
+      EXPECT_EQ(got.normals, expected.normals) << context;
+      EXPECT_EQ(got.uvs, expected.uvs) << context;
+      EXPECT_EQ(got.indices, expected.indices) << context;
+    }
+  }
+}
+
 // Progress rises to 1 and never falls, for every format.
 TEST(StreamingExport, ProgressRisesToOne) {
   const Fabric fabric = stripedFabric(9, 3);

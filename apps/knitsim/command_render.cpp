@@ -6,6 +6,7 @@
 #include <string>
 
 #include "fabric_options.hpp"
+#include "progress.hpp"
 #include "knitsim/errors.hpp"
 #include "knitsim/render/image.hpp"
 #include "knitsim/render/offscreen.hpp"
@@ -46,7 +47,9 @@ void run(const RenderState& s) {
   const auto start = std::chrono::steady_clock::now();
   render::OffscreenRenderer renderer;
   const double tContext = secondsSince(start);
-  const render::Rendering r = renderer.render(fabric, {scene, camera, image});
+  TerminalProgress progress("rendering");
+  const render::Rendering r = renderer.render(fabric, {scene, camera, image, progress.callback()});
+  progress.clear();
   const auto writeStart = std::chrono::steady_clock::now();
   render::writePng(s.output, r.image);
   const double tWrite = secondsSince(writeStart);

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 #include <unordered_map>
+#include <utility>
 
 #include "knitsim/errors.hpp"
 
@@ -640,9 +641,15 @@ const TriangleMesh& CourseSweeper::sweep(int course) {
   return s.mesh;
 }
 
+TriangleMesh CourseSweeper::release() {
+  impl_->meshDiameter = -1.0;
+  return std::exchange(impl_->mesh, TriangleMesh{});
+}
+
 TriangleMesh sweepCourse(const Fabric& fabric, int course, const SweepOptions& options) {
   CourseSweeper sweeper(fabric, options);
-  return sweeper.sweep(course);
+  static_cast<void>(sweeper.sweep(course));
+  return sweeper.release();
 }
 
 std::vector<CourseMesh> sweepFabric(const Fabric& fabric, const SweepOptions& options) {

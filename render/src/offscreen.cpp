@@ -32,12 +32,18 @@ Rendering OffscreenRenderer::render(const Fabric& fabric, const RenderOptions& o
     }
   }
   out.sweep = scene.sweep;
+  const auto report = [&](double fraction) {
+    if (options.progress) options.progress(fraction);
+  };
+  report(0.3);
   renderer_.setScene(built);
   out.sceneSeconds = secondsSince(sceneStart);
+  report(0.4);
   const auto drawStart = std::chrono::steady_clock::now();
   out.image = renderer_.renderImage(out.camera, options.image);
   out.drawSeconds = secondsSince(drawStart);
   out.statistics = renderer_.statistics();
+  report(1.0);
   return out;
 }
 

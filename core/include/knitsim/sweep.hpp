@@ -174,6 +174,8 @@ class CourseSweeper {
 
   //! Course i's mesh, valid until the next call. Throws what sweepCourse throws.
   const TriangleMesh& sweep(int course);
+  //! Moves the last swept mesh out; the next sweep builds its arrays afresh.
+  [[nodiscard]] TriangleMesh release();
 
  private:
   struct Impl;

@@ -2,6 +2,7 @@
 // One call from a fabric to pixels: headless context, scene, camera, image.
 
 #include "knitsim/fabric.hpp"
+#include "knitsim/progress.hpp"
 #include "knitsim/render/camera.hpp"
 #include "knitsim/render/headless_context.hpp"
 #include "knitsim/render/renderer.hpp"
@@ -13,6 +14,9 @@ struct RenderOptions {
   SceneOptions scene;
   CameraOptions camera;
   ImageOptions image;
+  //! Reported after each phase: scene built (0.3), uploaded (0.4), drawn and read back (1). The
+  //! draw is one call per loop mesh, so a big fabric spends most of its time between 0.4 and 1.
+  ProgressCallback progress;
 };
 
 //! An image and the camera that took it, so points of the model can be found in it.
