@@ -213,6 +213,8 @@ void Viewer::Impl::drawPanel() {
   changed |= ImGui::DragInt("n wales", &spec.wales, 0.2F, 1, kPanelMaxLoops, "%d",
                             ImGuiSliderFlags_AlwaysClamp);
 
+  changed |= ImGui::Checkbox("relax (move points until yarns clear)", &spec.relax);
+
   ImGui::TextUnformatted("Yarn");
   int style = scene.view == render::View::Path ? 2 : (scene.sweep.style == YarnStyle::Spheres ? 1 : 0);
   if (ImGui::Combo("style", &style, kStyleNames.data(), static_cast<int>(kStyleNames.size()))) {
@@ -278,6 +280,8 @@ void Viewer::Impl::drawPanel() {
     ImGui::Text("stitch density   %.1f per cm2", a.stitchDensityPerCm2);
     ImGui::Text("Munden kc kw ks  %.2f %.2f %.2f", a.munden.kc, a.munden.kw, a.munden.ks);
     ImGui::Text("min clearance    %.4f mm", a.clearance.distance);
+    if (const auto& r = fabric->relaxation())
+      ImGui::Text("relaxed: points moved up to %.4f mm", r->maxDisplacement);
     if (a.interpenetrating)
       ImGui::TextColored(ImVec4(1.0F, 0.4F, 0.35F, 1.0F), "yarns interpenetrate by %.4f mm",
                          a.interpenetrationMm);
