@@ -432,6 +432,120 @@ TEST_F(Rendered, LoopViewShowsOneLoop) {
   EXPECT_DOUBLE_EQ(c.parity[0], 1.0);  // course 0 only
 }
 
+// --- Impostor: loops a few pixels wide ---------------------------------------------------------
+
+struct ImageSummary {
+  double covered = 0;  // fraction of pixels that are not the background
+  Rgb mean;            // over the whole image
+  double redFraction = 0;   // of the covered pixels, clearly red
+  double blueFraction = 0;  // of the covered pixels, clearly blue
+  std::array<int, 4> extent{};  // first and last covered column, first and last covered row
+};
+
+ImageSummary summarize(const Image& image, const Rgb& background) {
+  ImageSummary s;
+  double r = 0, g = 0, b = 0;
+  size_t covered = 0, red = 0, blue = 0;
+  s.extent = {image.width, -1, image.height, -1};
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const Rgb px = image.color(x, y);
+      r += px.r;
+      g += px.g;
+      b += px.b;
+      if (colorDistance(px, background) < 0.06F) continue;
+      ++covered;
+      s.extent = {std::min(s.extent[0], x), std::max(s.extent[1], x), std::min(s.extent[2], y),
+                  std::max(s.extent[3], y)};
+      red += px.r > px.b + 0.15F ? 1 : 0;
+      blue += px.b > px.r + 0.15F ? 1 : 0;
+    }
+  const double pixels = static_cast<double>(image.width) * image.height;
+  s.covered = static_cast<double>(covered) / pixels;
+  s.mean = {static_cast<float>(r / pixels), static_cast<float>(g / pixels),
+            static_cast<float>(b / pixels)};
+  const double c = std::max<double>(1.0, static_cast<double>(covered));
+  s.redFraction = static_cast<double>(red) / c;
+  s.blueFraction = static_cast<double>(blue) / c;
+  return s;
+}
+
+RenderOptions impostorOptions(int width, int height) {
+  RenderOptions options;
+  options.image.width = width;
+  options.image.height = height;
+  options.image.samples = 8;
+  return options;
+}
+
+// The case: 400 × 400 loops at 1280 × 720 are a couple of pixels each, so one tile is
+// drawn and repeated; the triangles are the tile's, not 160 000 loops'.
+TEST_F(Rendered, TinyLoopsAreDrawnAsAnImpostor) {
+  FabricSpec spec;
+  spec.courses = spec.wales = 400;
+  const Fabric fabric(spec);
+  const Rendering r = renderer_->render(fabric, impostorOptions(1280, 720));
+  EXPECT_TRUE(r.statistics.impostor);
+  EXPECT_LT(r.statistics.triangles, 1'000'000);
+  EXPECT_LT(r.statistics.instances, 400);
+  const ImageSummary s = summarize(r.image, ImageOptions{}.background);
+  EXPECT_GT(s.covered, 0.5);
+  EXPECT_LT(s.covered, 0.8);  // the fabric ends where it ends: a background frame around it
+  // Large loops keep their geometry, and so does a render that asks for every loop.
+  spec.courses = spec.wales = 6;
+  EXPECT_FALSE(renderer_->render(Fabric(spec), impostorOptions(320, 240)).statistics.impostor);
+  spec.courses = spec.wales = 80;
+  RenderOptions every = impostorOptions(320, 240);
+  const Fabric small(spec);
+  EXPECT_TRUE(renderer_->render(small, every).statistics.impostor);
+  every.scene.impostor = false;
+  EXPECT_FALSE(renderer_->render(small, every).statistics.impostor);
+}
+
+// The impostor and the loops themselves, same view and size: the same coverage and mean colour
+// within a few per cent, front and back, plain and striped; stripes a few pixels wide keep both
+// colours. The loops are drawn at the sweep the tile is drawn with (no coarsening).
+TEST_F(Rendered, ImpostorMatchesTheLoopsItStandsFor) {
+  std::mt19937 rng(test::testSeed(7));
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (int trial = 0; trial < 4; ++trial) {
+    FabricSpec spec;
+    spec.courses = 56 + static_cast<int>(16 * u01(rng));
+    spec.wales = 56 + static_cast<int>(16 * u01(rng));
+    spec.loop.thickness *= 0.8 + 0.4 * u01(rng);
+    const bool striped = trial % 2 == 1;
+    if (striped) spec.courseColors = {kRed, kRed, kRed, kRed, kBlue, kBlue, kBlue, kBlue};
+    const Fabric fabric(spec);
+    RenderOptions options = impostorOptions(320, 240);
+    options.scene.sweep.samplesPerLoop = 32;
+    options.scene.sweep.sides = 10;
+    options.camera.preset = trial < 2 ? CameraPreset::Front : CameraPreset::Back;
+    const Rendering tile = renderer_->render(fabric, options);
+    options.scene.adaptiveDetail = false;
+    const Rendering loops = renderer_->render(fabric, options);
+    const std::string where = "trial " + std::to_string(trial) + ": " +
+                              std::to_string(spec.courses) + "x" + std::to_string(spec.wales) +
+                              " T " + std::to_string(spec.loop.thickness) +
+                              (striped ? " striped" : " plain") + (trial < 2 ? " front" : " back");
+    ASSERT_TRUE(tile.statistics.impostor) << where;
+    ASSERT_FALSE(loops.statistics.impostor) << where;
+    const ImageSummary a = summarize(tile.image, options.image.background);
+    const ImageSummary b = summarize(loops.image, options.image.background);
+    // Blurred by the tile's mipmaps, fewer pixels are quite the background.
+    EXPECT_NEAR(a.covered, b.covered, 0.07) << where;
+    for (size_t k = 0; k < 4; ++k)
+      EXPECT_NEAR(a.extent[k], b.extent[k], 2) << where << " side " << k;
+    EXPECT_NEAR(a.mean.r, b.mean.r, 0.03) << where;
+    EXPECT_NEAR(a.mean.g, b.mean.g, 0.03) << where;
+    EXPECT_NEAR(a.mean.b, b.mean.b, 0.03) << where;
+    if (striped) {
+      EXPECT_GT(a.redFraction, 0.25) << where;
+      EXPECT_GT(a.blueFraction, 0.25) << where;
+      EXPECT_NEAR(a.redFraction, b.redFraction, 0.1) << where;
+    }
+  }
+}
+
 // --- The command --------------------------------------------------------------------------------
 
 test::ProcessResult knitsim(const std::string& args) {

@@ -24,6 +24,7 @@ struct RenderState {
   render::ImageOptions image;
   SceneCliOptions view;
   bool fullDetail = false;
+  bool noImpostor = false;
   bool verbose = false;
 };
 
@@ -42,6 +43,7 @@ void run(const RenderState& s) {
   const render::CameraOptions camera = s.view.camera();
   render::SceneOptions scene = s.view.scene(s.sweep.resolve());
   scene.adaptiveDetail = !s.fullDetail;
+  scene.impostor = !s.noImpostor;
   const Fabric fabric(s.fabric.resolve());
 
   const auto start = std::chrono::steady_clock::now();
@@ -60,7 +62,8 @@ void run(const RenderState& s) {
               << "x MSAA, sweep " << r.sweep.samplesPerLoop << " rings x " << r.sweep.sides
               << " sides, " << st.meshesUploaded << " loop mesh(es), " << st.instances
               << " instances, " << st.triangles << " triangles in " << st.drawCalls
-              << " draw call(s)\n"
+              << " draw call(s)" << (st.impostor ? ", impostor (one periodic tile repeated)" : "")
+              << "\n"
               << "knitsim render: context " << tContext << " s, scene (sweep + occlusion + upload) "
               << r.sceneSeconds << " s, draw + read back " << r.drawSeconds << " s, PNG " << tWrite
               << " s, total " << secondsSince(start) << " s\n";
@@ -84,6 +87,9 @@ void addRenderCommand(CLI::App& app, Action& action) {
   cmd.add_flag("--full-detail", state->fullDetail,
                "sweep at --samples-per-loop and --sides exactly, even where loops are a few "
                "pixels wide (by default the sweep is coarsened to about 3 pixels a facet)");
+  cmd.add_flag("--no-impostor", state->noImpostor,
+               "draw every loop even where loops are under 6 pixels (by default one periodic tile "
+               "of the fabric is drawn into a texture and repeated over the fabric's mid-plane)");
   cmd.add_flag("-v,--verbose", state->verbose, "report the GL driver, counts and timings on stderr");
   cmd.callback([state, &action] { action = [state] { run(*state); }; });
 }

@@ -32,5 +32,7 @@ extern const char* const kLineFragmentShader;
 extern const char* const kMarkerVertexShader;
 extern const char* const kMarkerGeometryShader;
 extern const char* const kMarkerFragmentShader;
+extern const char* const kImpostorVertexShader;
+extern const char* const kImpostorFragmentShader;
 
 }  // namespace knitsim::render::detail

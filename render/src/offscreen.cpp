@@ -22,7 +22,12 @@ Rendering OffscreenRenderer::render(const Fabric& fabric, const RenderOptions& o
   SceneOptions scene = options.scene;
   Scene built = buildScene(fabric, scene, options.image.background);
   out.camera = frameBounds(built.bounds, options.camera, options.image.width, options.image.height);
-  if (scene.adaptiveDetail && scene.view != View::Path) {
+  // Loops a few pixels wide: one periodic tile repeated (the course id pass needs the loops).
+  if (scene.adaptiveDetail && scene.impostor && scene.view == View::Fabric &&
+      !options.image.courseIds &&
+      impostorApplies(fabric, out.camera, options.image.height)) {
+    built = buildImpostorScene(fabric, scene);
+  } else if (scene.adaptiveDetail && scene.view != View::Path) {
     // The camera from the requested sweep frames the coarser one too: same yarn, fewer facets.
     const SweepOptions lod =
         levelOfDetail(fabric, scene.sweep, out.camera.worldPerPixel(options.image.height));

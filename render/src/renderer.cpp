@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
+#include <optional>
 #include <string>
 
 #include "gl_program.hpp"
@@ -124,10 +126,15 @@ struct Renderer::Impl {
                   detail::kCourseIdFragmentShader};
   Program marker{"marker", detail::kMarkerVertexShader, detail::kMarkerGeometryShader,
                  detail::kMarkerFragmentShader};
+  Program impostorQuad{"impostor", detail::kImpostorVertexShader, nullptr,
+                       detail::kImpostorFragmentShader};
   std::vector<GpuMesh> meshes;
   std::vector<GpuLines> lines;
   std::vector<GpuMarkers> markers;
   Bounds bounds;
+  std::optional<Impostor> impostor;
+  GLuint quadVao = 0;
+  GLuint quadVertices = 0;
   DrawStatistics stats;
   long trianglesPerFrame = 0;
 
@@ -150,12 +157,23 @@ struct Renderer::Impl {
     meshes.clear();
     lines.clear();
     markers.clear();
+    if (quadVao != 0) {
+      glDeleteVertexArrays(1, &quadVao);
+      glDeleteBuffers(1, &quadVertices);
+      quadVao = quadVertices = 0;
+    }
+    impostor.reset();
   }
 
   void drawMeshes(const Program& program, const Camera& camera) {
+    drawMeshes(program, camera.viewMatrix(), camera.viewProjection());
+  }
+
+  void drawMeshes(const Program& program, const Eigen::Matrix4d& view,
+                  const Eigen::Matrix4d& viewProjection) {
     program.use();
-    setMatrix(program.uniform("uView"), camera.viewMatrix());
-    setMatrix(program.uniform("uViewProjection"), camera.viewProjection());
+    setMatrix(program.uniform("uView"), view);
+    setMatrix(program.uniform("uViewProjection"), viewProjection);
     glUniform1f(program.uniform("uOcclusionStrength"), 0.85F);
     for (const GpuMesh& m : meshes) {
       glBindVertexArray(m.vao);
@@ -164,6 +182,99 @@ struct Renderer::Impl {
       stats.instances += m.instanceCount;
       stats.triangles += long{m.indexCount} / 3 * m.instanceCount;
     }
+  }
+
+  // World to the tile's clip space: every point slides along the view direction onto the plane
+  // z = planeZ, and the tile rectangle there fills [-1, 1]²; depth runs along the view direction.
+  // Periodic in x and y as the fabric is, whatever the direction.
+  static Eigen::Matrix4d tileProjection(const Impostor& imp, const Vec3& towardEye) {
+    const double kx = towardEye.x() / towardEye.z();
+    const double ky = towardEye.y() / towardEye.z();
+    const double z0 = imp.planeZ;
+    const Vec3 center(imp.tileOrigin.x(), imp.tileOrigin.y(), z0);
+    const double depthRange = 8.0 * imp.period.norm();
+    Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+    m.row(0) << 2 / imp.period.x(), 0, -2 * kx / imp.period.x(),
+        2 * (kx * z0 - imp.tileOrigin.x()) / imp.period.x() - 1;
+    m.row(1) << 0, 2 / imp.period.y(), -2 * ky / imp.period.y(),
+        2 * (ky * z0 - imp.tileOrigin.y()) / imp.period.y() - 1;
+    m.row(2) << -towardEye.transpose() / depthRange, towardEye.dot(center) / depthRange;
+    m(3, 3) = 1;
+    return m;
+  }
+
+  // Draws the tile's loops into a mipmapped texture (colour premultiplied by coverage), then the
+  // quad over the fabric's extent into the framebuffer that was bound, cleared to background.
+  void drawImpostor(const Camera& camera, int width, int height, const Rgb& background) {
+    const Impostor& imp = *impostor;
+    GLint target = 0;
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+    // 128 texels a wale: loops drawn this way are under kImpostorCellPixels wide.
+    constexpr int kTileWidth = 256;
+    const int tileHeight = std::clamp(
+        static_cast<int>(std::lround(kTileWidth * imp.period.y() / imp.period.x())), 16, 4096);
+    GLuint texture = 0;
+    glGenTextures(1, &texture);
+    glBindTexture(GL_TEXTURE_2D, texture);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, kTileWidth, tileHeight, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                 nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    {
+      GLint maxSamples = 1;
+      glGetIntegerv(GL_MAX_SAMPLES, &maxSamples);
+      const int samples = std::clamp(8, 1, std::max(1, maxSamples));
+      Framebuffer msaa;
+      msaa.attach(GL_COLOR_ATTACHMENT0, GL_RGBA8, samples, kTileWidth, tileHeight);
+      msaa.attach(GL_DEPTH_ATTACHMENT, GL_DEPTH_COMPONENT24, samples, kTileWidth, tileHeight);
+      msaa.check("impostor tile");
+      Framebuffer resolved;
+      glBindFramebuffer(GL_FRAMEBUFFER, resolved.fbo);
+      glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture, 0);
+      resolved.check("impostor texture");
+      glBindFramebuffer(GL_FRAMEBUFFER, msaa.fbo);
+      glViewport(0, 0, kTileWidth, tileHeight);
+      glClearColor(0, 0, 0, 0);
+      glClearDepth(1.0);
+      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+      // Lit as the camera lights the fabric; projected along its direction. Seen from -z the
+      // tile's x, y axes mirror the view: front faces wind the other way.
+      const Vec3 towardEye = camera.viewDirection();
+      if (towardEye.z() < 0) glFrontFace(GL_CW);
+      drawMeshes(meshShaded, camera.viewMatrix(), tileProjection(imp, towardEye));
+      glFrontFace(GL_CCW);
+      glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa.fbo);
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolved.fbo);
+      glBlitFramebuffer(0, 0, kTileWidth, tileHeight, 0, 0, kTileWidth, tileHeight,
+                        GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+    glBindTexture(GL_TEXTURE_2D, texture);
+    glGenerateMipmap(GL_TEXTURE_2D);
+
+    glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(target));
+    glViewport(0, 0, width, height);
+    glClearColor(background.r, background.g, background.b, 1.0F);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    impostorQuad.use();
+    setMatrix(impostorQuad.uniform("uViewProjection"), camera.viewProjection());
+    glUniform2f(impostorQuad.uniform("uTileOrigin"), static_cast<float>(imp.tileOrigin.x()),
+                static_cast<float>(imp.tileOrigin.y()));
+    glUniform2f(impostorQuad.uniform("uPeriod"), static_cast<float>(imp.period.x()),
+                static_cast<float>(imp.period.y()));
+    glUniform1i(impostorQuad.uniform("uTile"), 0);
+    glActiveTexture(GL_TEXTURE0);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);  // premultiplied
+    glBindVertexArray(quadVao);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    glDisable(GL_BLEND);
+    glBindVertexArray(0);
+    glDeleteTextures(1, &texture);
+    ++stats.drawCalls;
+    stats.triangles += 2;
+    stats.impostor = true;
   }
 
   void drawLines(const Program& program, const Camera& camera, int width, int height) {
@@ -278,6 +389,20 @@ void Renderer::setScene(const Scene& scene) {
     m.radius = set.radius;
     impl_->markers.push_back(m);
   }
+  if (scene.impostor) {
+    const Impostor& imp = *scene.impostor;
+    impl_->impostor = imp;
+    const auto z = static_cast<float>(imp.planeZ);
+    const std::vector<float> corners = {
+        static_cast<float>(imp.min.x()), static_cast<float>(imp.min.y()), z,
+        static_cast<float>(imp.max.x()), static_cast<float>(imp.min.y()), z,
+        static_cast<float>(imp.min.x()), static_cast<float>(imp.max.y()), z,
+        static_cast<float>(imp.max.x()), static_cast<float>(imp.max.y()), z};
+    glGenVertexArrays(1, &impl_->quadVao);
+    glBindVertexArray(impl_->quadVao);
+    impl_->quadVertices = uploadBuffer(GL_ARRAY_BUFFER, corners);
+    floatAttribute(0, 3, 3 * sizeof(float), 0, 0);
+  }
   glBindVertexArray(0);
   impl_->stats.meshesUploaded = static_cast<long>(impl_->meshes.size());
 }
@@ -285,6 +410,15 @@ void Renderer::setScene(const Scene& scene) {
 void Renderer::draw(const Camera& camera, int width, int height, const Rgb& background) {
   Impl& r = *impl_;
   r.stats.drawCalls = r.stats.instances = r.stats.triangles = 0;
+  r.stats.impostor = false;
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);  // open tube ends show their inside
+  glDisable(GL_BLEND);
+  if (r.impostor) {
+    r.drawImpostor(camera, width, height, background);
+    return;
+  }
   glViewport(0, 0, width, height);
   glClearColor(background.r, background.g, background.b, 1.0F);
   glClearDepth(1.0);
@@ -311,6 +445,7 @@ void Renderer::drawCourseIds(const Camera& camera, int width, int height) {
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDisable(GL_CULL_FACE);
+  if (r.impostor) return;  // the tile's loops are not where the fabric's are: no ids
   r.drawMeshes(r.meshIds, camera);
   r.drawLines(r.lineIds, camera, width, height);
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <numbers>
 
 #include "knitsim/errors.hpp"
@@ -113,7 +114,76 @@ void addPath(Scene& scene, const Fabric& fabric, const SceneOptions& options,
   scene.markers.push_back(std::move(dataPoints));
 }
 
+// Courses after which the yarns repeat: the colour and diameter cycles together.
+int stripeCycle(const FabricSpec& spec) {
+  const auto length = [](size_t n) { return std::max<long>(1, static_cast<long>(n)); };
+  return static_cast<int>(std::lcm(length(spec.courseColors.size()),
+                                   length(spec.courseYarnDiameters.size())));
+}
+
+// Margin of courses (or wales) around the tile, rounded up to whole cycles.
+int marginCells(double reach, double spacing, int cycle) {
+  const int cells = static_cast<int>(std::ceil(reach / spacing)) + 1;
+  return (cells + cycle - 1) / cycle * cycle;
+}
+
 }  // namespace
+
+bool impostorApplies(const Fabric& fabric, const Camera& camera, int height) {
+  const LoopParameters& loop = fabric.loop();
+  const double perPixel = camera.worldPerPixel(height);
+  if (!std::isfinite(perPixel) || perPixel <= 0.0) return false;
+  if (std::max(loop.loopWidth, loop.courseSpacing) >= kImpostorCellPixels * perPixel) return false;
+  if (std::abs(camera.viewDirection().z()) < 0.5) return false;  // the tile's margins assume it
+  // Per-cell yarns that break the course cycle cannot be tiled.
+  const int cycle = stripeCycle(fabric.spec());
+  if (fabric.courses() < cycle) return false;
+  for (int i = 0; i < fabric.courses(); ++i)
+    for (int j = 0; j < fabric.wales(); ++j)
+      if (fabric.stitch(i, j) != fabric.stitch(i % cycle, 0)) return false;
+  return true;
+}
+
+Scene buildImpostorScene(const Fabric& fabric, const SceneOptions& options) {
+  options.sweep.validate();
+  const LoopParameters& loop = fabric.loop();
+  const double w = loop.loopWidth;
+  const double c = loop.courseSpacing;
+  const int cycle = stripeCycle(fabric.spec());
+  double thickest = 0.0;
+  for (const Yarn& y : fabric.yarns()) thickest = std::max(thickest, y.diameter);
+  // The tile: two wales by whole stripe cycles, at least four courses.
+  const int tileWales = 2;
+  const int tileCourses = (4 + cycle - 1) / cycle * cycle;
+  // Around it, every loop that reaches into it, also seen up to 60° off the normal (a shift of
+  // T·tan 60° in the plane).
+  const double shift = 1.8 * loop.thickness + thickest;
+  const int courseMargin = marginCells(loop.loopHeight + shift, c, cycle);
+  const int waleMargin = marginCells(shift, w, 1);
+  FabricSpec spec = fabric.spec();
+  spec.courses = tileCourses + 2 * courseMargin;
+  spec.wales = tileWales + 2 * waleMargin;
+  const Fabric tile(spec);
+
+  Scene scene;
+  addLoopMeshes(scene, tile, options, tile.courses(), tile.wales());
+  // Bounds of the whole fabric: each mesh moved by loop (0, 0)'s and loop (m-1, n-1)'s offsets.
+  const Vec3 first = fabric.spec().origin;
+  const Vec3 last = first + fabric.loopOffset(fabric.courses() - 1, fabric.wales() - 1);
+  scene.bounds = {};
+  for (const MeshBatch& batch : scene.meshes) {
+    const Bounds mesh = meshBounds(batch.mesh);
+    scene.bounds.add(Bounds{mesh.min + first, mesh.max + last});
+  }
+  Impostor impostor;
+  impostor.tileOrigin = (first + fabric.loopOffset(courseMargin, waleMargin)).head<2>();
+  impostor.period = Vec2(tileWales * w, tileCourses * c);
+  impostor.planeZ = first.z() + 0.5 * loop.thickness;
+  impostor.min = scene.bounds.min.head<2>();
+  impostor.max = scene.bounds.max.head<2>();
+  scene.impostor = impostor;
+  return scene;
+}
 
 View parseView(const std::string& text) {
   if (text == "fabric") return View::Fabric;

@@ -177,6 +177,33 @@ void main() {
 }
 )";
 
+// --- Impostor: the periodic tile repeated over the fabric's mid-plane ---------------------------
+
+const char* const kImpostorVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 aPosition;  // world, in the plane z = T/2
+uniform mat4 uViewProjection;
+uniform vec2 uTileOrigin;
+uniform vec2 uPeriod;
+out vec2 vTile;
+void main() {
+  vTile = (aPosition.xy - uTileOrigin) / uPeriod;  // repeats: the texture wraps
+  gl_Position = uViewProjection * vec4(aPosition, 1.0);
+}
+)";
+
+// The tile holds colour premultiplied by coverage (drawn over transparent black), so its mipmaps
+// average correctly and it is blended over the background as it is.
+const char* const kImpostorFragmentShader = R"(#version 330 core
+in vec2 vTile;
+uniform sampler2D uTile;
+out vec4 fragColor;
+void main() {
+  vec4 texel = texture(uTile, vTile);
+  if (texel.a < 1.0 / 255.0) discard;
+  fragColor = texel;
+}
+)";
+
 // --- Compilation ---------------------------------------------------------------------------------
 
 namespace {

@@ -30,6 +30,8 @@ struct DrawStatistics {
   long instances = 0;
   long triangles = 0;  //!< drawn, instances counted
   long meshesUploaded = 0;  //!< distinct loop meshes on the GPU
+  //! The fabric was drawn as an Impostor: triangles are the tile's plus the quad's.
+  bool impostor = false;
 };
 
 class Renderer {

@@ -5,6 +5,7 @@
 // centrelines as polylines with the data points (and control points) as markers.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,9 @@ struct SceneOptions {
   bool ambientOcclusion = true;  //!< bake occlusion into the loop meshes' vertices
   //! Sweep no finer than the image resolves (levelOfDetail); off: exactly `sweep`.
   bool adaptiveDetail = true;
+  //! With adaptiveDetail, fabric views whose loops are under kImpostorCellPixels are drawn as an
+  //! Impostor (impostorApplies); off: always the loop meshes.
+  bool impostor = true;
 };
 
 //! One loop drawn many times: per instance an offset, a colour and the course it belongs to.
@@ -69,12 +73,28 @@ struct MarkerSet {
   double radius = 0.03;
 };
 
+//! The level of detail for loops a few pixels wide: the fabric repeats with period W in x and
+//! (stripe cycle)·C in y, so one periodic tile of it is drawn from the loop meshes into a texture
+//! and that texture is repeated over one quad in the mid-plane z = T/2, cut to the fabric's extent.
+struct Impostor {
+  Vec2 tileOrigin = Vec2::Zero();  //!< world x, y of the tile's lower left corner
+  Vec2 period = Vec2::Ones();      //!< tileWales·W × tileCourses·C
+  double planeZ = 0.0;             //!< T/2 above the origin
+  Vec2 min = Vec2::Zero();         //!< the whole fabric's extent in x, y, yarn included
+  Vec2 max = Vec2::Zero();
+};
+
 struct Scene {
   std::vector<MeshBatch> meshes;
   std::vector<LineSet> lines;
   std::vector<MarkerSet> markers;
   Bounds bounds;  //!< of everything drawn, yarn surfaces included
+  //! Set: `meshes` are the loops around one periodic tile, drawn into a texture and repeated.
+  std::optional<Impostor> impostor;
 };
+
+//! Loops whose cell (W × C) is under this many pixels are drawn as an impostor.
+inline constexpr double kImpostorCellPixels = 6.0;
 
 //! Colours of the path view's extras.
 inline const Rgb kDataPointColor{0.86F, 0.20F, 0.14F};
@@ -91,6 +111,16 @@ inline const Rgb kControlPolygonColor{0.20F, 0.45F, 0.85F};
 //! points) and lose only sides. `worldPerPixel` is mm per pixel at the fabric (Camera).
 [[nodiscard]] SweepOptions levelOfDetail(const Fabric& fabric, const SweepOptions& requested,
                                          double worldPerPixel);
+
+//! Whether `buildImpostorScene` may stand in for the fabric view seen by `camera` in an image
+//! `height` pixels high: each loop cell is under kImpostorCellPixels, the view is within 60° of
+//! the fabric's normal, and every course is knitted from one yarn that cycles with the stripes.
+[[nodiscard]] bool impostorApplies(const Fabric& fabric, const Camera& camera, int height);
+
+//! The fabric view as an Impostor: the loop meshes of a small fabric (the periodic tile and
+//! enough courses and wales around it to cover it seen up to 60° off the normal) and the whole
+//! fabric's bounds. Throws InvalidParameterError from the sweep options.
+[[nodiscard]] Scene buildImpostorScene(const Fabric& fabric, const SceneOptions& options);
 
 //! The colour a course's centreline gets in the path view: its yarn's colour, or black or white
 //! when that is too close to the background to be seen.
