@@ -131,7 +131,8 @@ double bruteForceClearance(const Fabric& fabric, long samples, int courses, int 
 TEST(Clearance, AgreesWithDenseBruteForce) {
   const std::uint32_t seed = test::testSeed(2);
   std::mt19937 rng(seed);
-  for (int trial = 0; trial < 8; ++trial) {
+  const int trials = test::kOptimizedBuild ? 8 : 1;
+  for (int trial = 0; trial < trials; ++trial) {
     const LoopParameters p = test::randomLoop(rng);
     const Fabric fabric(specOf(p));
     const Clearance c = minimumClearance(fabric);

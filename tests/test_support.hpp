@@ -12,6 +12,14 @@
 
 namespace knitsim::test {
 
+//! Unoptimised builds (the sanitizer preset) run the heaviest property tests on fewer inputs, so
+//! `ctest --preset asan` finishes in minutes; the release suite runs them in full.
+#ifdef __OPTIMIZE__
+inline constexpr bool kOptimizedBuild = true;
+#else
+inline constexpr bool kOptimizedBuild = false;
+#endif
+
 inline std::uint32_t testSeed(std::uint32_t salt = 0) {
   if (const char* env = std::getenv("KNITSIM_TEST_SEED")) return static_cast<std::uint32_t>(std::stoul(env)) + salt;
   return 20261213u + salt;
