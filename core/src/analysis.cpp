@@ -46,25 +46,6 @@ double adaptiveLength(const PeriodicCurve& curve, double a, double b, double who
          adaptiveLength(curve, mid, b, right, 0.5 * tolerance, depth + 1);
 }
 
-// The course curve's samples at u = k / n for any integer k, from one period: C(u + 1) = C(u) + D.
-class PeriodSamples {
- public:
-  PeriodSamples(const PeriodicCurve& curve, long n) : n_(n), drift_(curve.drift()) {
-    samples_.reserve(idx(n));
-    for (long k = 0; k < n; ++k)
-      samples_.push_back(curve.point(static_cast<double>(k) / static_cast<double>(n)));
-  }
-  [[nodiscard]] Vec3 at(long k) const {
-    const long q = k >= 0 ? k / n_ : -((-k + n_ - 1) / n_);
-    return samples_[idx(k - q * n_)] + static_cast<double>(q) * drift_;
-  }
-
- private:
-  long n_;
-  Vec3 drift_;
-  std::vector<Vec3> samples_;
-};
-
 struct Pair {
   double u = 0.0;
   double v = 0.0;
@@ -197,7 +178,7 @@ Clearance minimumClearance(const Fabric& fabric) {
 
   constexpr long kSamplesPerLoop = 256;
   const long n = kSamplesPerLoop;
-  const PeriodSamples samples(curve, n);
+  const PeriodicSamples samples(curve, n);
   const double h = 1.0 / static_cast<double>(n);
 
   Pair best;

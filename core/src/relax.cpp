@@ -44,25 +44,6 @@ LoopDisplacements toDisplacements(const VecX& y, const LoopDisplacements& start)
   return d;
 }
 
-// The periodic samples of one loop, extended to any index by the drift: C(u + 1) = C(u) + D.
-class Samples {
- public:
-  Samples(const PeriodicCurve& curve, long n) : n_(n), drift_(curve.drift()) {
-    points_.reserve(idx(n));
-    for (long k = 0; k < n; ++k)
-      points_.push_back(curve.point(static_cast<double>(k) / static_cast<double>(n)));
-  }
-  [[nodiscard]] Vec3 at(long k) const {
-    const long q = k >= 0 ? k / n_ : -((-k + n_ - 1) / n_);
-    return points_[idx(k - q * n_)] + static_cast<double>(q) * drift_;
-  }
-
- private:
-  long n_;
-  Vec3 drift_;
-  std::vector<Vec3> points_;
-};
-
 // Extents of one period's control points: the loop lies in their hull.
 Vec3 hullExtent(const PeriodicCurve& curve) {
   Vec3 lo = curve.controlPoint(-curve.degree() - 1);
@@ -129,7 +110,7 @@ std::vector<NearPair> nearPairs(const PeriodicCurve& curve, double c, double bel
       std::min<long>(8, static_cast<long>(std::floor((extent.y() + below) / c)));
   const long waleReach =
       std::min<long>(8, static_cast<long>(std::floor((extent.x() + below) / w)) + 1);
-  const Samples samples(curve, n);
+  const PeriodicSamples samples(curve, n);
   const double h = 1.0 / static_cast<double>(n);
   // The longest chord bounds how far a sampled distance can lie above the true minimum.
   double chord = 0.0;
@@ -211,7 +192,7 @@ std::vector<Crossing> yarnCrossings(const LoopCenterline& centerline, double cou
   const double c = courseSpacing;
   const double w = curve.drift().x();
   const long n = samplesPerLoop;
-  const Samples samples(curve, n);
+  const PeriodicSamples samples(curve, n);
   const Vec3 extent = hullExtent(curve);
   const long courseReach = std::min<long>(8, static_cast<long>(std::floor(extent.y() / c)));
   const long waleReach = std::min<long>(8, static_cast<long>(std::floor(extent.x() / w)) + 1);

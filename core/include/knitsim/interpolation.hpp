@@ -70,6 +70,28 @@ class PeriodicCurve {
   NurbsCurve firstPeriod_;  // toNurbs(0, 1), evaluated for every u after reduction to [0, 1)
 };
 
+//! A periodic curve sampled at u = k / n, k = 0..n-1, and extended to every integer k by the drift,
+//! C(u + 1) = C(u) + drift: a dense table of one period that stands for the whole course.
+class PeriodicSamples {
+ public:
+  PeriodicSamples(const PeriodicCurve& curve, long n) : n_(n), drift_(curve.drift()) {
+    points_.reserve(static_cast<size_t>(n));
+    for (long k = 0; k < n; ++k)
+      points_.push_back(curve.point(static_cast<double>(k) / static_cast<double>(n)));
+  }
+  //! The sample at u = k / n for any integer k.
+  [[nodiscard]] Vec3 at(long k) const {
+    const long q = k >= 0 ? k / n_ : -((-k + n_ - 1) / n_);
+    return points_[static_cast<size_t>(k - q * n_)] + static_cast<double>(q) * drift_;
+  }
+  [[nodiscard]] long size() const noexcept { return n_; }
+
+ private:
+  long n_;
+  Vec3 drift_;
+  std::vector<Vec3> points_;
+};
+
 //! Periodic interpolation through Q_0..Q_{N-1} of one period, where the next period starts at
 //! Q_0 + drift. Parameters by `method` over the period's N chords (Q_{N-1} to Q_0 + drift last),
 //! scaled to [0, 1); for odd degree the knots are the parameters, for even degree the midpoints
