@@ -68,16 +68,7 @@ TEST(LoopModel, LoopLengthMatchesMeasuredFigure) {
   p.loopWidth = 1.0;
   p.loopHeight = 1.0;
   p.thickness = 0.3;
-  const LoopCenterline c = loopCenterline(p);
-  double length = 0.0;
-  const int steps = 20000;
-  Vec3 prev = c.curve.point(0.0);
-  for (int k = 1; k <= steps; ++k) {
-    const Vec3 q = c.curve.point(static_cast<double>(k) / steps);
-    length += (q - prev).norm();
-    prev = q;
-  }
-  EXPECT_NEAR(length, 3.37, 0.01);
+  EXPECT_NEAR(test::polylineLoopLength(loopCenterline(p)), 3.37, 0.01);
 }
 
 TEST(LoopModel, RejectsNonPositiveParameters) {

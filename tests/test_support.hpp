@@ -50,6 +50,19 @@ std::string fieldOf(F&& f) {
   return "(no error)";
 }
 
+//! Length of one loop's centreline by a fine polyline: an estimate independent of the library's
+//! quadrature (its error is far below the tolerances it is used with).
+inline double polylineLoopLength(const LoopCenterline& c, int steps = 20000) {
+  double length = 0.0;
+  Vec3 prev = c.curve.point(0.0);
+  for (int k = 1; k <= steps; ++k) {
+    const Vec3 p = c.curve.point(static_cast<double>(k) / steps);
+    length += (p - prev).norm();
+    prev = p;
+  }
+  return length;
+}
+
 }  // namespace knitsim::test
 
 namespace knitsim {

@@ -39,17 +39,7 @@ double polygonArea(const std::vector<Vec2>& p) {
 }
 
 // Length of one loop's centreline, by a fine polyline (error far below the 1% under test).
-double loopLength(const LoopCenterline& c) {
-  double length = 0.0;
-  constexpr int kSteps = 20000;
-  Vec3 prev = c.curve.point(0.0);
-  for (int k = 1; k <= kSteps; ++k) {
-    const Vec3 p = c.curve.point(static_cast<double>(k) / kSteps);
-    length += (p - prev).norm();
-    prev = p;
-  }
-  return length;
-}
+double loopLength(const LoopCenterline& c) { return test::polylineLoopLength(c); }
 
 // Fabric for a random loop, with d reduced so that the tube (of half-width `halfWidth`·d) stays
 // below `fraction` of the smallest radius of curvature: no local self-intersection.
