@@ -12,12 +12,13 @@
 
 namespace knitsim::test {
 
-//! Unoptimised builds (the sanitizer preset) run the heaviest property tests on fewer inputs, so
-//! `ctest --preset asan` finishes in minutes; the release suite runs them in full.
-#ifdef __OPTIMIZE__
-inline constexpr bool kOptimizedBuild = true;
-#else
+//! Unoptimised or instrumented builds (the sanitizer preset builds at -O1 with ASan and UBSan)
+//! run the heaviest property tests on fewer inputs, so `ctest --preset asan` finishes in minutes;
+//! the release suite runs them in full.
+#if defined(__SANITIZE_ADDRESS__) || !defined(__OPTIMIZE__)
 inline constexpr bool kOptimizedBuild = false;
+#else
+inline constexpr bool kOptimizedBuild = true;
 #endif
 
 inline std::uint32_t testSeed(std::uint32_t salt = 0) {
