@@ -30,6 +30,7 @@ add_library(knitsim_core
   src/fabric.cpp
   src/surface/sweep.cpp
   src/surface/ply.cpp
+  src/surface/fibre.cpp
   src/analysis/analysis.cpp
   src/analysis/structure.cpp
   src/analysis/engineering.cpp
@@ -39,6 +40,7 @@ add_library(knitsim_core
   src/io/write_stl.cpp
   src/io/write_obj.cpp
   src/io/write_gltf.cpp
+  src/io/write_bcc.cpp
 )
 add_library(knitsim::core ALIAS knitsim_core)
 # stitch/knitout: knitting-machine programs (reader, V-bed machine, stitch graph, chart, writer).

@@ -19,6 +19,7 @@ add_library(knitsim_render
   src/shaders.cpp
   src/scene.cpp
   src/renderer.cpp
+  src/fibre_pass.cpp
   src/offscreen.cpp
 )
 add_library(knitsim::render ALIAS knitsim_render)

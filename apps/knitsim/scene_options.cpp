@@ -13,7 +13,9 @@ void SceneCliOptions::addTo(CLI::App& cmd) {
       ->capture_default_str();
   cmd.add_option("--detail", detail_,
                  "tube: one tube of the yarn diameter; ply: each ply its own tube, twisted "
-                 "(--plies, --twist, --twist-direction), where plies are 2 pixels wide or more")
+                 "(--plies, --twist, --twist-direction), where plies are 2 pixels wide or more; "
+                 "fibre: the plies with their fibres and hairs (--fibres, --hairiness, "
+                 "--hair-length) as ribbons at least a pixel wide")
       ->capture_default_str();
   cmd.add_option("--yarn-length", yarnLength_,
                  "yarn view: mm of yarn along x, filling the picture's width")

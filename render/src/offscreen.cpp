@@ -38,7 +38,7 @@ Rendering OffscreenRenderer::render(const Fabric& fabric, const RenderOptions& o
   out.camera = frameBounds(built.bounds, options.camera, options.image.width, options.image.height);
   // Plies a couple of pixels wide or more are drawn ply by ply; narrower ones as the tube.
   bool plies = false;
-  if (detail == YarnDetail::Ply && (scene.view == View::Fabric || scene.view == View::Loop)) {
+  if (detail != YarnDetail::Tube && (scene.view == View::Fabric || scene.view == View::Loop)) {
     const ResolvedYarn yarn = resolveYarnStructure(fabric.spec());
     double thinnest = fabric.loop().yarnDiameter;
     for (const Yarn& y : fabric.yarns()) thinnest = std::min(thinnest, y.diameter);
@@ -57,11 +57,11 @@ Rendering OffscreenRenderer::render(const Fabric& fabric, const RenderOptions& o
         levelOfDetail(fabric, scene.sweep, out.camera.worldPerPixel(options.image.height));
     if (plies || lod.samplesPerLoop != scene.sweep.samplesPerLoop || lod.sides != scene.sweep.sides) {
       scene.sweep = lod;
-      scene.detail = plies ? YarnDetail::Ply : YarnDetail::Tube;
+      scene.detail = plies ? detail : YarnDetail::Tube;
       built = buildScene(fabric, scene, options.image.background);
     }
   } else if (plies) {
-    scene.detail = YarnDetail::Ply;
+    scene.detail = detail;
     built = buildScene(fabric, scene, options.image.background);
   }
   out.detail = scene.view == View::Yarn ? detail : scene.detail;

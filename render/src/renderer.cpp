@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "fibre_pass.hpp"
 #include "gl_program.hpp"
 #include "knitsim/render/testing.hpp"
 
@@ -156,6 +157,7 @@ struct Renderer::Impl {
   Bounds bounds;
   std::optional<Impostor> impostor;
   std::optional<GpuQuad> quad;  // the impostor's
+  detail::FibrePass fibres;     // fibre detail: render/src/fibre_pass.cpp
   DrawStatistics stats;
   long trianglesPerFrame = 0;
 
@@ -165,6 +167,7 @@ struct Renderer::Impl {
     markers.clear();
     quad.reset();
     impostor.reset();
+    fibres.clear();
   }
 
   void drawMeshes(const Program& program, const Camera& camera) {
@@ -403,6 +406,7 @@ void Renderer::setScene(const Scene& scene) {
     floatAttribute(0, 3, 3 * sizeof(float), 0, 0);
     impl_->impostor = imp;  // only once its quad is there
   }
+  impl_->fibres.upload(scene.fibres);
   glBindVertexArray(0);
   impl_->stats.meshesUploaded = static_cast<long>(impl_->meshes.size());
 }
@@ -428,6 +432,7 @@ void Renderer::draw(const Camera& camera, int width, int height, const Rgb& back
   glDisable(GL_CULL_FACE);  // open tube ends show their inside
   glDisable(GL_BLEND);
   r.drawMeshes(r.meshShaded, camera);
+  r.fibres.draw(camera, height, r.stats);
   r.drawLines(r.lineShaded, camera, width, height);
   // Data points are drawn over the lines they sit on, and over lines in front of them.
   glDisable(GL_DEPTH_TEST);
@@ -447,6 +452,7 @@ void Renderer::drawCourseIds(const Camera& camera, int width, int height) {
   glDisable(GL_CULL_FACE);
   if (r.impostor) return;  // the tile's loops are not where the fabric's are: no ids
   r.drawMeshes(r.meshIds, camera);
+  r.fibres.drawIds(camera, height);
   r.drawLines(r.lineIds, camera, width, height);
 }
 

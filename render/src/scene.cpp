@@ -9,6 +9,7 @@
 
 #include "knitsim/errors.hpp"
 #include "knitsim/render/ambient_occlusion.hpp"
+#include "fibre_pass.hpp"
 
 namespace knitsim::render {
 
@@ -179,7 +180,7 @@ void addStraightYarn(Scene& scene, const Fabric& fabric, const SceneOptions& opt
       2, 1 << 16);
   const std::vector<Frame> frames = straightYarnFrames(options.yarnLength, rings);
   std::vector<TriangleMesh> meshes;
-  if (options.detail == YarnDetail::Ply && yarn.plies > 1) {
+  if (options.detail != YarnDetail::Tube && yarn.plies > 1) {
     const PlyTwist twist{yarn.twistPerMetre / 1000.0, yarn.direction, 0.0};
     meshes = sweepPlies(frames, plyLayout(yarn.plies, y.diameter), twist, options.sweep);
   } else {
@@ -401,11 +402,13 @@ SweepOptions levelOfDetail(const Fabric& fabric, const SweepOptions& requested,
 Scene buildScene(const Fabric& fabric, const SceneOptions& options, const Rgb& background) {
   options.sweep.validate();
   Scene scene;
-  const bool plies = options.detail == YarnDetail::Ply;
+  const bool plies = options.detail != YarnDetail::Tube;
+  const bool fibres = options.detail == YarnDetail::Fibre;
   switch (options.view) {
     case View::Fabric:
       if (plies) addPlyMeshes(scene, fabric, options);
       else addLoopMeshes(scene, fabric, options, fabric.courses(), fabric.wales());
+      if (fibres) detail::addFibreSets(scene, fabric, options);
       break;
     case View::Loop:
       if (plies) {
@@ -416,13 +419,18 @@ Scene buildScene(const Fabric& fabric, const SceneOptions& options, const Rgb& b
           spec.relax = false;
           spec.dataPointDisplacements = relaxation->displacements;
         }
-        addPlyMeshes(scene, Fabric(spec), options);
+        const Fabric one(spec);
+        addPlyMeshes(scene, one, options);
+        if (fibres) detail::addFibreSets(scene, one, options);
       } else {
         addLoopMeshes(scene, fabric, options, 1, 1);
       }
       break;
     case View::Path: addPath(scene, fabric, options, background); break;
-    case View::Yarn: addStraightYarn(scene, fabric, options); break;
+    case View::Yarn:
+      addStraightYarn(scene, fabric, options);
+      if (fibres) detail::addFibreSets(scene, fabric, options);
+      break;
   }
   return scene;
 }

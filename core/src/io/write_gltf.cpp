@@ -2,7 +2,11 @@
 // URI). One buffer; per mesh four tightly packed buffer views (positions, normals, uvs, indices),
 // each a multiple of 4 bytes long, so every view and accessor starts 4-byte aligned.
 
+#include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <span>
 #include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -286,17 +290,104 @@ struct GltfAsset {
   std::string buffer;  // the bytes of buffers[0]
 };
 
+// Unit tangents along increasing u for the vertices glTF gets (seamSplit's layout: the seam's
+// copies after the vertices), from each triangle's uv gradient (Lengyel's method), made
+// perpendicular to the normal; w = +1 where (n × t) points along increasing v of the file's uvs
+// (v from the top), -1 otherwise. Where the uvs give no direction (the caps, where u is constant),
+// any direction at right angles to the normal.
+std::vector<Eigen::Vector4f> gltfTangents(const TriangleMesh& m, std::span<const Vec3f> normals) {
+  const std::size_t n = m.vertexCount();
+  const std::size_t count = n + m.seamVertices.size();
+  const auto source = [&](std::size_t i) { return i < n ? i : std::size_t{m.seamVertices[i - n]}; };
+  const auto uv = [&](std::size_t i) {
+    const Vec2f& t = i < n ? m.uvs[i] : m.seamUvs[i - n];
+    return Eigen::Vector2d(t.x(), 1.0 - t.y());
+  };
+  const std::vector<std::uint32_t>& indices = m.hasSeam() ? m.uvIndices : m.indices;
+  std::vector<Eigen::Vector3d> du(count, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> dv(count, Eigen::Vector3d::Zero());
+  for (std::size_t k = 0; k + 2 < indices.size(); k += 3) {
+    const std::uint32_t i[3] = {indices[k], indices[k + 1], indices[k + 2]};
+    const Eigen::Vector3d p0 = m.positions[source(i[0])].cast<double>();
+    const Eigen::Vector3d e1 = m.positions[source(i[1])].cast<double>() - p0;
+    const Eigen::Vector3d e2 = m.positions[source(i[2])].cast<double>() - p0;
+    const Eigen::Vector2d t1 = uv(i[1]) - uv(i[0]);
+    const Eigen::Vector2d t2 = uv(i[2]) - uv(i[0]);
+    const double det = t1.x() * t2.y() - t2.x() * t1.y();
+    if (!(std::abs(det) > 0.0)) continue;
+    const Eigen::Vector3d s = (e1 * t2.y() - e2 * t1.y()) / det;
+    const Eigen::Vector3d t = (e2 * t1.x() - e1 * t2.x()) / det;
+    if (!s.allFinite() || !t.allFinite()) continue;
+    for (const std::uint32_t v : i) {
+      du[v] += s;
+      dv[v] += t;
+    }
+  }
+  std::vector<Eigen::Vector4f> out(count);
+  for (std::size_t v = 0; v < count; ++v) {
+    const Eigen::Vector3d normal = normals[source(v)].cast<double>().normalized();
+    Eigen::Vector3d t = du[v] - normal.dot(du[v]) * normal;
+    if (!(t.norm() > 1e-9 * std::max(1.0, du[v].norm()))) {
+      const Eigen::Vector3d a = std::abs(normal.x()) < 0.9 ? Eigen::Vector3d::UnitX()
+                                                           : Eigen::Vector3d::UnitY();
+      t = normal.cross(a);
+    }
+    t.normalize();
+    const float w = normal.cross(t).dot(dv[v]) < 0.0 ? -1.0F : 1.0F;
+    out[v] = Eigen::Vector4f(static_cast<float>(t.x()), static_cast<float>(t.y()),
+                             static_cast<float>(t.z()), w);
+  }
+  return out;
+}
+
+// TANGENT arrays after the meshes' data, one view and accessor each, and the sheen on every
+// material: what MeshScene::yarnShading adds to a document gltfDocument made.
+void addYarnShading(json& doc, std::string& buffer, const MeshScene& scene) {
+  std::size_t offset = buffer.size();
+  std::size_t mesh = 0;
+  for (const SceneMesh& part : scene.meshes) {
+    if (part.mesh.triangleCount() == 0) continue;
+    const std::vector<Eigen::Vector4f> tangents =
+        gltfTangents(part.mesh, io_detail::unitNormals(part.mesh));
+    char* p = io_detail::grow(buffer, 16 * tangents.size());
+    for (const Eigen::Vector4f& t : tangents) {
+      std::memcpy(p, t.data(), 16);
+      p += 16;
+    }
+    const std::size_t view = addBufferView(doc, offset, 16 * tangents.size(), kArrayBuffer);
+    const std::size_t accessor = addAccessor(
+        doc, {{"bufferView", view}, {"componentType", kFloat}, {"count", tangents.size()}, {"type", "VEC4"}});
+    doc["meshes"][mesh]["primitives"][0]["attributes"]["TANGENT"] = accessor;
+    ++mesh;
+  }
+  setBufferLength(doc, offset);
+  if (!doc.contains("materials")) return;
+  for (std::size_t k = 0; k < scene.materials.size(); ++k) {
+    const Rgb& c = scene.materials[k].color;
+    json& material = doc["materials"][k];
+    // Cloth: a soft sheen of the yarn's own colour at grazing angles; the ribbons are one sheet.
+    material["extensions"]["KHR_materials_sheen"] = {
+        {"sheenColorFactor", {io_detail::srgbToLinear(c.r), io_detail::srgbToLinear(c.g),
+                              io_detail::srgbToLinear(c.b)}},
+        {"sheenRoughnessFactor", 0.5}};
+    material["doubleSided"] = true;
+  }
+  doc["extensionsUsed"] = json::array({"KHR_materials_sheen"});
+}
+
 GltfAsset buildAsset(const MeshScene& scene) {
   scene.validate();
   std::vector<io_detail::GltfMeshLayout> layouts;
   GltfAsset asset;
-  asset.buffer.reserve(scene.vertexCount() * 32 + scene.triangleCount() * 12);  // seams aside
+  asset.buffer.reserve(scene.vertexCount() * (scene.yarnShading ? 48 : 32) +
+                       scene.triangleCount() * 12);  // seams aside
   for (const SceneMesh& part : scene.meshes) {
     if (part.mesh.triangleCount() == 0) continue;
     layouts.push_back(io_detail::gltfMeshLayout(part.mesh, part.name, part.material));
     io_detail::appendGltfMesh(asset.buffer, part.mesh, io_detail::unitNormals(part.mesh));
   }
   asset.document = io_detail::gltfDocument(scene.materials, layouts);
+  if (scene.yarnShading) addYarnShading(asset.document, asset.buffer, scene);
   return asset;
 }
 

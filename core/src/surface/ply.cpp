@@ -52,11 +52,17 @@ double courseStartPhase(int course, int plies) {
 YarnDetail parseYarnDetail(std::string_view text) {
   if (text == "tube") return YarnDetail::Tube;
   if (text == "ply") return YarnDetail::Ply;
-  throw InvalidParameterError("detail", "must be tube or ply, got '" + std::string(text) + "'");
+  if (text == "fibre") return YarnDetail::Fibre;
+  throw InvalidParameterError("detail", "must be tube, ply or fibre, got '" + std::string(text) + "'");
 }
 
 std::string_view toString(YarnDetail detail) {
-  return detail == YarnDetail::Ply ? "ply" : "tube";
+  switch (detail) {
+    case YarnDetail::Ply: return "ply";
+    case YarnDetail::Fibre: return "fibre";
+    case YarnDetail::Tube: break;
+  }
+  return "tube";
 }
 
 PlyLayout plyLayout(int plies, double yarnDiameter) {
@@ -123,64 +129,84 @@ std::vector<Frame> straightYarnFrames(double lengthMm, int samples) {
   return frames;
 }
 
-std::vector<TriangleMesh> sweepPlies(std::span<const Frame> frames, const PlyLayout& layout,
-                                     const PlyTwist& twist, const SweepOptions& options) {
+std::vector<std::vector<Frame>> plyFrames(std::span<const Frame> frames, const PlyLayout& layout,
+                                          const PlyTwist& twist) {
   const double yarnDiameter = layout.plies > 1 ? layout.plyDiameter + 2.0 * layout.helixRadius
                                                : layout.plyDiameter;
-  const SweepOptions ply = plyOptions(options, layout, yarnDiameter);
   const std::vector<double> s = frameArcLengths(frames);
   const PlyCentrelines lines = plyCentrelines(frames, s, layout, twist);
-  std::vector<TriangleMesh> meshes;
-  meshes.reserve(idx(layout.plies));
+  std::vector<std::vector<Frame>> out;
+  out.reserve(idx(layout.plies));
   for (int k = 0; k < layout.plies; ++k) {
     const auto& p = lines.points[idx(k)];
     // Each ply's own rotation-minimising frames, starting from the direction away from the yarn's
     // axis (perpendicular to the ply's tangent up to the helix angle; the RMF projects it).
     Vec3 outward = p.front() - frames.front().point;
     if (outward.norm() < 1e-12 * std::max(1.0, yarnDiameter)) outward = frames.front().normal;
-    const std::vector<Frame> plyFrames =
-        rotationMinimizingFrames(p, lines.tangents[idx(k)], outward);
-    meshes.push_back(sweepAlongFrames(plyFrames, layout.plyDiameter, ply));
+    out.push_back(rotationMinimizingFrames(p, lines.tangents[idx(k)], outward));
   }
+  return out;
+}
+
+std::vector<TriangleMesh> sweepPlies(std::span<const Frame> frames, const PlyLayout& layout,
+                                     const PlyTwist& twist, const SweepOptions& options) {
+  const double yarnDiameter = layout.plies > 1 ? layout.plyDiameter + 2.0 * layout.helixRadius
+                                               : layout.plyDiameter;
+  const SweepOptions ply = plyOptions(options, layout, yarnDiameter);
+  std::vector<TriangleMesh> meshes;
+  meshes.reserve(idx(layout.plies));
+  for (const std::vector<Frame>& f : plyFrames(frames, layout, twist))
+    meshes.push_back(sweepAlongFrames(f, layout.plyDiameter, ply));
   return meshes;
 }
 
-std::vector<CourseMesh> sweepCoursePlies(const Fabric& fabric, int course, int slot,
-                                         const SweepOptions& options, const ResolvedYarn& yarn) {
-  options.validate();
+double courseLoopLength(const Fabric& fabric, int course, int slot) {
+  const CoursePath& path = fabric.coursePath(course, slot);
+  const int columns = path.columns();
+  const int n = 32 * columns;
+  double length = 0.0;
+  for (int k = 0; k < n; ++k)
+    length += (path.curve.point((k + 1.0) / n) - path.curve.point(static_cast<double>(k) / n)).norm();
+  return length / columns;
+}
+
+CourseYarnFrames courseYarnFrames(const Fabric& fabric, int course, int slot, int perLoop,
+                                  const ResolvedYarn& yarn) {
   const Yarn& y = fabric.courseYarn(course, slot);  // checks the course and slot
   const CoursePath& path = fabric.coursePath(course, slot);
   const int columns = path.columns();
-  // Rings a loop: the asked ones, or kPlyRingsPerTurn a turn of the twist (one loop's centreline
-  // is about its stitch length long; the coarse polyline below measures it).
-  double loopLength = 0.0;
-  {
-    const int n = 32 * columns;
-    for (int k = 0; k < n; ++k)
-      loopLength += (path.curve.point((k + 1.0) / n) - path.curve.point(static_cast<double>(k) / n)).norm();
-    loopLength /= columns;
-  }
-  const double turnsPerLoop = yarn.twistPerMetre / 1000.0 * loopLength;
-  const int perLoop = std::clamp(
-      std::max(options.samplesPerLoop, static_cast<int>(std::ceil(kPlyRingsPerTurn * turnsPerLoop))),
-      kMinSweepSamplesPerLoop, kMaxSweepSamplesPerLoop);
+  perLoop = std::clamp(perLoop, kMinSweepSamplesPerLoop, kMaxSweepSamplesPerLoop);
   const long samples = long{perLoop} * columns;  // a period's
   const std::vector<Frame> period = periodFrames(path.curve, static_cast<int>(samples));
   const long loops = fabric.wales();
   const long periods = (loops + columns - 1) / columns;
   const Vec3 shift = fabric.courseOrigin(course);
   const Vec3 drift = path.curve.drift();
-  std::vector<Frame> frames(idx(loops * perLoop + 1));
+  CourseYarnFrames out;
+  out.frames.resize(idx(loops * perLoop + 1));
   for (long g = 0; g < loops * perLoop + 1; ++g) {
     const long j = std::min(g / samples, periods - 1);
     Frame f = period[idx(g - j * samples)];
     f.point += shift + static_cast<double>(j) * drift;
-    frames[idx(g)] = f;
+    out.frames[idx(g)] = f;
   }
-  const PlyLayout layout = plyLayout(yarn.plies, y.diameter);
-  const PlyTwist twist{yarn.twistPerMetre / 1000.0, yarn.direction, courseStartPhase(course, yarn.plies)};
+  out.layout = plyLayout(yarn.plies, y.diameter);
+  out.twist = PlyTwist{yarn.twistPerMetre / 1000.0, yarn.direction, courseStartPhase(course, yarn.plies)};
+  out.loopLength = courseLoopLength(fabric, course, slot);
+  return out;
+}
+
+std::vector<CourseMesh> sweepCoursePlies(const Fabric& fabric, int course, int slot,
+                                         const SweepOptions& options, const ResolvedYarn& yarn) {
+  options.validate();
+  // Rings a loop: the asked ones, or kPlyRingsPerTurn a turn of the twist (one loop's centreline
+  // is about its stitch length long).
+  const double turnsPerLoop = yarn.twistPerMetre / 1000.0 * courseLoopLength(fabric, course, slot);
+  const int perLoop =
+      std::max(options.samplesPerLoop, static_cast<int>(std::ceil(kPlyRingsPerTurn * turnsPerLoop)));
+  const CourseYarnFrames laid = courseYarnFrames(fabric, course, slot, perLoop, yarn);
   std::vector<CourseMesh> out;
-  for (TriangleMesh& mesh : sweepPlies(frames, layout, twist, options))
+  for (TriangleMesh& mesh : sweepPlies(laid.frames, laid.layout, laid.twist, options))
     out.push_back({course, fabric.courseYarnIndex(course, slot), std::move(mesh), slot});
   return out;
 }

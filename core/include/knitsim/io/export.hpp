@@ -53,6 +53,10 @@ struct SceneMesh {
 struct MeshScene {
   std::vector<MeshMaterial> materials;
   std::vector<SceneMesh> meshes;
+  //! glTF only (fibre detail): a TANGENT per vertex (vec4: along u, the yarn, ply or fibre, made
+  //! perpendicular to the normal; w = ±1 the handedness of the uvs) and every material with
+  //! KHR_materials_sheen (the yarn's colour as sheen) and doubleSided, for the fibre ribbons.
+  bool yarnShading = false;
 
   //! Throws InvalidInputError when a mesh's normals or uvs are not one per position, its index
   //! count is not a multiple of three, an index or a material index is out of range, a position

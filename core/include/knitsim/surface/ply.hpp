@@ -23,10 +23,11 @@
 
 namespace knitsim {
 
-//! How much of the yarn's structure a surface shows: one tube of diameter d, or one tube per ply.
-enum class YarnDetail { Tube, Ply };
+//! How much of the yarn's structure a surface shows: one tube of diameter d, one tube per ply, or
+//! the plies with fibre curves on their surface and hairs standing off (knitsim/surface/fibre.hpp).
+enum class YarnDetail { Tube, Ply, Fibre };
 
-//! "tube", "ply" <-> detail. Parsing throws InvalidParameterError("detail", ...).
+//! "tube", "ply", "fibre" <-> detail. Parsing throws InvalidParameterError("detail", ...).
 [[nodiscard]] YarnDetail parseYarnDetail(std::string_view text);
 [[nodiscard]] std::string_view toString(YarnDetail detail);
 
@@ -65,6 +66,27 @@ struct PlyCentrelines {
 //! Frames along the straight yarn from (0, 0, 0) to (length, 0, 0): tangent +x, normal +y,
 //! binormal +z (towards a viewer in front), `samples` + 1 of them.
 [[nodiscard]] std::vector<Frame> straightYarnFrames(double lengthMm, int samples);
+
+//! Each ply's own rotation-minimising frames along its centreline (plyCentrelines), starting from
+//! the direction away from the yarn's axis: the frames sweepPlies sweeps each ply tube along.
+[[nodiscard]] std::vector<std::vector<Frame>> plyFrames(std::span<const Frame> frames,
+                                                        const PlyLayout& layout,
+                                                        const PlyTwist& twist);
+
+//! A course's yarn laid out for its plies: frames in fabric coordinates (`perLoop` a loop, one
+//! period's frames computed once and moved by the curve's drift for every later period), the ply
+//! layout for the yarn's diameter and the twist with the course's start phase.
+struct CourseYarnFrames {
+  std::vector<Frame> frames;
+  PlyLayout layout;
+  PlyTwist twist;
+  double loopLength = 0.0;  //!< mm of centreline a loop (a coarse polyline's)
+};
+[[nodiscard]] CourseYarnFrames courseYarnFrames(const Fabric& fabric, int course, int slot,
+                                                int perLoop, const ResolvedYarn& yarn);
+
+//! One loop's centreline length of a course's yarn, mm (a 32-point-a-loop polyline).
+[[nodiscard]] double courseLoopLength(const Fabric& fabric, int course, int slot);
 
 //! Rings along the yarn so that each ply turn gets at least this many.
 inline constexpr int kPlyRingsPerTurn = 16;

@@ -12,6 +12,7 @@
 #include "knitsim/fabric.hpp"
 #include "knitsim/surface/mesh.hpp"
 #include "knitsim/render/camera.hpp"
+#include "knitsim/surface/fibre.hpp"
 #include "knitsim/surface/ply.hpp"
 #include "knitsim/surface/sweep.hpp"
 
@@ -38,7 +39,8 @@ struct SceneOptions {
   //! Impostor (impostorApplies); off: always the loop meshes.
   bool impostor = true;
   //! Ply: each ply its own tube (knitsim/surface/ply.hpp), where a ply is at least
-  //! kPlyMinPixels wide (OffscreenRenderer decides; buildScene draws what it is asked).
+  //! kPlyMinPixels wide (OffscreenRenderer decides; buildScene draws what it is asked). Fibre:
+  //! the plies and, over them, their fibres and hairs (knitsim/surface/fibre.hpp, Scene::fibres).
   YarnDetail detail = YarnDetail::Tube;
   double yarnLength = 5.0;  //!< mm, the yarn view's piece of yarn
   //! Yarn view: rings along the piece (0: about 3 pixels apart for a 1280-pixel-wide picture).
@@ -99,8 +101,17 @@ struct Impostor {
   Vec2 max = Vec2::Zero();
 };
 
+//! Fibre detail: one yarn piece's fibre and hair curves, drawn over its plies as ribbons at least a
+//! pixel wide with their coverage (render/src/fibre_pass.cpp).
+struct FibreSet {
+  YarnFibres curves;
+  Rgb color;
+  std::uint32_t course = 0;
+};
+
 struct Scene {
   std::vector<MeshBatch> meshes;
+  std::vector<FibreSet> fibres;  //!< fibre detail only
   std::vector<LineSet> lines;
   std::vector<MarkerSet> markers;
   Bounds bounds;  //!< of everything drawn, yarn surfaces included
