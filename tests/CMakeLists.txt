@@ -35,6 +35,16 @@ target_compile_definitions(knitsim_ply_tests PRIVATE KNITSIM_EXE="$<TARGET_FILE:
 add_dependencies(knitsim_ply_tests knitsim)
 gtest_discover_tests(knitsim_ply_tests DISCOVERY_TIMEOUT 60)
 
+# Fibre detail: fibres on the ply surface, hairs, ribbons, rendered hairs and depth order on
+# llvmpipe, glTF with TANGENT and sheen through the validator, BCC curves read back, bad input.
+add_executable(knitsim_fibre_tests test_fibre.cpp)
+target_link_libraries(knitsim_fibre_tests PRIVATE knitsim::render GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_fibre_tests PRIVATE
+  KNITSIM_EXE="$<TARGET_FILE:knitsim>" KNITSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(knitsim_fibre_tests knitsim)
+gtest_discover_tests(knitsim_fibre_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "EGL_PLATFORM=surfaceless;LIBGL_ALWAYS_SOFTWARE=1;GALLIUM_DRIVER=llvmpipe")
+
 # The CLI run as a process: outputs, exit codes and messages.
 add_executable(knitsim_cli_tests test_cli.cpp)
 target_link_libraries(knitsim_cli_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)

@@ -206,6 +206,8 @@ struct FibrePass::Impl {
     glUniform1f(program.uniform("uPixelScale"),
                 static_cast<float>(2.0 * std::tan(0.5 * camera.verticalFov) / height));
     for (const GpuRibbons& r : ribbons) {
+      // Course ids are of the yarns' bodies: their plies and surface fibres, not the hairs.
+      if (!withColour && r.hair) continue;
       glUniform1f(program.uniform("uHalfWidth"), r.halfWidth);
       if (withColour) {
         glUniform3f(program.uniform("uColor"), r.color.r, r.color.g, r.color.b);

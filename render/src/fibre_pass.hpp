@@ -30,7 +30,7 @@ class FibrePass {
   void clear();
   //! Over what is drawn, with the depth buffer of the meshes; adds to `stats`.
   void draw(const Camera& camera, int height, DrawStatistics& stats);
-  //! The id pass: course + 1 where a fibre covers at least half a pixel.
+  //! The id pass: course + 1 where a surface fibre covers at least half a pixel (not hairs).
   void drawIds(const Camera& camera, int height);
 
  private:

@@ -140,7 +140,7 @@ void yarnHairs(FibreCurves& out, std::span<const Frame> frames, const std::vecto
     const double psi = random.uniform(0.0, 2.0 * pi);
     const double hairLength = random.exponential(st.hairLengthMm);
     const double tilt = random.uniform(15.0, 60.0) * pi / 180.0;
-    const double curl = random.uniform(-1.2, 1.2);
+    const double curl = random.uniform(0.0, 1.2);
     const double twirl = random.uniform(-1.0, 1.0);
     const bool backward = random.uniform() < 0.5;  // the leading or the trailing end of a fibre
     const double spin = random.uniform(0.0, 2.0 * pi);
