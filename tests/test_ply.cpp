@@ -352,7 +352,7 @@ TEST(YarnKeysCli, ExportWithPlyDetailWritesOnePiecePerPly) {
     if (line.rfind("o ", 0) == 0 || line.rfind("g ", 0) == 0) objects.insert(line.substr(2));
   EXPECT_EQ(objects.size(), 6u);
   EXPECT_TRUE(objects.contains("course_1_ply_3")) << *objects.begin();
-  const auto bad = knitsim("export '" + dir + "/x.glb' --detail fibre");
+  const auto bad = knitsim("export '" + dir + "/x.glb' --detail fibres");
   EXPECT_EQ(bad.exitCode, 2);
   EXPECT_EQ(bad.err.rfind("knitsim: error: detail:", 0), 0u) << bad.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.glb"));
