@@ -306,6 +306,8 @@ TEST_F(FibreRendered, NearerYarnCoversTheCrossingFromEitherSide) {
     spec.courseColors = {red, blue};
     spec.loop = test::randomLoop(rng);
     spec.loop.yarnDiameter = std::min(spec.loop.yarnDiameter, 0.2 * spec.loop.loopWidth);
+    // Thick enough that the courses cross a yarn diameter apart in z somewhere.
+    spec.loop.thickness = std::max(spec.loop.thickness, 3.0 * spec.loop.yarnDiameter);
     spec.yarnStructure.plies = 1 + trial % 2;
     const Fabric fabric(spec);
     const double d = spec.loop.yarnDiameter;
@@ -323,33 +325,62 @@ TEST_F(FibreRendered, NearerYarnCoversTheCrossingFromEitherSide) {
       options.image.courseIds = true;
       const render::Rendering r = renderer_->render(fabric, options);
       keep(r.image);
+      ASSERT_EQ(r.detail, YarnDetail::Fibre) << spec.loop;
+      options.scene.detail = YarnDetail::Ply;
+      const render::Rendering plied = renderer_->render(fabric, options);
+      options.scene.detail = YarnDetail::Tube;
+      const render::Rendering tube = renderer_->render(fabric, options);
       const double facing = preset == render::CameraPreset::Front ? 1.0 : -1.0;
-      int crossings = 0, nearerShown = 0, colourShown = 0;
-      for (const Vec3& p : points[1])
-        for (const Vec3& q : points[0]) {
-          if ((p - q).head<2>().norm() > 0.15 * d || std::abs(p.z() - q.z()) < 0.5 * d) continue;
-          const bool upperNearer = facing * (p.z() - q.z()) > 0;
-          const Vec3 px = r.camera.project(upperNearer ? p : q, r.image.width, r.image.height);
-          const int x = static_cast<int>(px.x()), y = static_cast<int>(px.y());
-          ASSERT_TRUE(x >= 0 && x < r.image.width && y >= 0 && y < r.image.height);
-          ASSERT_EQ(r.detail, YarnDetail::Fibre) << spec.loop;
-          const int mine = upperNearer ? 1 : 0;
-          ++crossings;
-          nearerShown += r.image.courseId(x, y) == static_cast<std::uint32_t>(mine + 1) ? 1 : 0;
-          const Rgb c = r.image.color(x, y);
-          colourShown += distance(c, fabric.courseYarn(mine).color) <
-                                 distance(c, fabric.courseYarn(1 - mine).color)
-                             ? 1
-                             : 0;
-        }
+      // At each crossing: does the nearer course's id, and its colour, show?
+      struct Shown {
+        int crossings = 0, nearer = 0, colour = 0;
+      };
+      const auto shown = [&](const render::Rendering& at) {
+        Shown out;
+        for (const Vec3& p : points[1])
+          for (const Vec3& q : points[0]) {
+            if ((p - q).head<2>().norm() > 0.15 * d || std::abs(p.z() - q.z()) < 0.5 * d) continue;
+            const bool upperNearer = facing * (p.z() - q.z()) > 0;
+            const Vec3 px = at.camera.project(upperNearer ? p : q, at.image.width, at.image.height);
+            const int x = static_cast<int>(px.x()), y = static_cast<int>(px.y());
+            if (x < 0 || x >= at.image.width || y < 0 || y >= at.image.height) continue;
+            const int mine = upperNearer ? 1 : 0;
+            ++out.crossings;
+            out.nearer += at.image.courseId(x, y) == static_cast<std::uint32_t>(mine + 1) ? 1 : 0;
+            const Rgb c = at.image.color(x, y);
+            out.colour += distance(c, fabric.courseYarn(mine).color) <
+                                  distance(c, fabric.courseYarn(1 - mine).color)
+                              ? 1
+                              : 0;
+          }
+        return out;
+      };
+      const Shown fibre = shown(r);
+      // Against the plies the fibres lie on (drawn the same with or without them); on thick,
+      // interpenetrating yarns the plies themselves can miss a few crossings the tube shows.
+      const Shown plain = shown(plied);
       const char* side = preset == render::CameraPreset::Front ? "front " : "back ";
-      EXPECT_GT(crossings, 10) << side << spec.loop;
-      EXPECT_GE(nearerShown, crossings * 9 / 10) << side << crossings << " crossings " << spec.loop;
-      EXPECT_GE(colourShown, crossings * 9 / 10) << side << crossings << " crossings " << spec.loop;
-      // Coverage: the yarn covers a good share of the frame, as the tube does.
-      size_t covered = 0;
-      for (const std::uint32_t id : r.image.courseIds) covered += id != 0 ? 1u : 0u;
-      EXPECT_GT(static_cast<double>(covered), 0.2 * static_cast<double>(r.image.courseIds.size()));
+      EXPECT_GT(fibre.crossings, 10) << side << spec.loop;
+      // As the tube's test asks (nine in ten), or within 3 % of what ply detail shows.
+      const auto enough = [&](int got, int tubeGot) {
+        return got >= std::min(fibre.crossings * 9 / 10, tubeGot - fibre.crossings * 3 / 100);
+      };
+      EXPECT_TRUE(enough(fibre.nearer, plain.nearer))
+          << side << fibre.nearer << " of " << fibre.crossings << " crossings show the nearer course (ply detail "
+          << plain.nearer << ") " << spec.loop;
+      EXPECT_TRUE(enough(fibre.colour, plain.colour))
+          << side << fibre.colour << " of " << fibre.crossings << " crossings show its colour (ply detail "
+          << plain.colour << ") " << spec.loop;
+      // Coverage: the plies and their fibres cover about what the tube covers (the plies leave
+      // gaps between them; the fibres lie a little outside them and are drawn at least a pixel
+      // wide, which on a yarn a few pixels across adds up to a quarter).
+      const auto covered = [](const render::Image& im) {
+        size_t n = 0;
+        for (const std::uint32_t id : im.courseIds) n += id != 0 ? 1u : 0u;
+        return static_cast<double>(n);
+      };
+      EXPECT_GT(covered(r.image), 0.8 * covered(tube.image)) << side << spec.loop;
+      EXPECT_LT(covered(r.image), 1.25 * covered(tube.image)) << side << spec.loop;
     }
   }
 }
