@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -359,6 +360,9 @@ TEST_F(FibreRendered, NearerYarnCoversTheCrossingFromEitherSide) {
       // Against the plies the fibres lie on (drawn the same with or without them); on thick,
       // interpenetrating yarns the plies themselves can miss a few crossings the tube shows.
       const Shown plain = shown(plied);
+      if (std::getenv("KNITSIM_TEST_VERBOSE"))
+        std::printf("%splies %d: fibre %d, ply %d, tube %d of %d\n", preset == render::CameraPreset::Front ? "front " : "back ",
+                    *spec.yarnStructure.plies, fibre.nearer, plain.nearer, shown(tube).nearer, fibre.crossings);
       const char* side = preset == render::CameraPreset::Front ? "front " : "back ";
       EXPECT_GT(fibre.crossings, 10) << side << spec.loop;
       // As the tube's test asks (nine in ten), or within 3 % of what ply detail shows.
@@ -366,7 +370,7 @@ TEST_F(FibreRendered, NearerYarnCoversTheCrossingFromEitherSide) {
         return got >= std::min(fibre.crossings * 9 / 10, tubeGot - fibre.crossings * 3 / 100);
       };
       EXPECT_TRUE(enough(fibre.nearer, plain.nearer))
-          << side << fibre.nearer << " of " << fibre.crossings << " crossings show the nearer course (ply detail "
+          << side << "plies " << *spec.yarnStructure.plies << ": " << fibre.nearer << " of " << fibre.crossings << " crossings show the nearer course (ply detail "
           << plain.nearer << ") " << spec.loop;
       EXPECT_TRUE(enough(fibre.colour, plain.colour))
           << side << fibre.colour << " of " << fibre.crossings << " crossings show its colour (ply detail "
