@@ -80,7 +80,8 @@ gtest_discover_tests(knitsim_export_tests DISCOVERY_TIMEOUT 60)
 # Rendering: framing, instancing and occlusion on the CPU, then images rendered headless on Mesa's
 # llvmpipe (no display, no GPU needed) measured for coverage, colours and depth order; and the
 # render command.
-add_executable(knitsim_render_tests test_render.cpp test_library_example.cpp test_yarn_render.cpp)
+add_executable(knitsim_render_tests test_render.cpp test_library_example.cpp test_yarn_render.cpp
+               test_shadows.cpp)
 target_link_libraries(knitsim_render_tests PRIVATE knitsim::render GTest::gtest_main knitsim::warnings)
 target_compile_definitions(knitsim_render_tests PRIVATE KNITSIM_EXE="$<TARGET_FILE:knitsim>")
 add_dependencies(knitsim_render_tests knitsim)

@@ -63,6 +63,8 @@ void run(const RenderState& s) {
               << " sides, detail " << toString(r.detail) << ", " << st.meshesUploaded << " loop mesh(es), " << st.instances
               << " instances, " << st.triangles << " triangles in " << st.drawCalls
               << " draw call(s)" << (st.impostor ? ", impostor (one periodic tile repeated)" : "")
+              << (st.shadows ? ", shadow map of " + std::to_string(st.shadowTriangles) + " triangles"
+                             : std::string(", no shadows"))
               << "\n"
               << "knitsim render: context " << tContext << " s, scene (sweep + occlusion + upload) "
               << r.sceneSeconds << " s, draw + read back " << r.drawSeconds << " s, PNG " << tWrite

@@ -21,6 +21,14 @@ void SceneCliOptions::addTo(CLI::App& cmd) {
   cmd.add_flag("--control-polygon", controlPolygon_,
                "path view: also draw each course's NURBS control polygon");
   cmd.add_flag("--no-occlusion", noOcclusion_, "skip the baked ambient occlusion");
+  cmd.add_option("--shadows", shadows_,
+                 "on: yarns cast shadows from the key light on each other (a shadow map); off: "
+                 "the key light reaches every surface that faces it")
+      ->capture_default_str();
+  cmd.add_option("--grooves", grooves_,
+                 "ply detail and the yarn view: on: grooves between the fibres of each ply, along "
+                 "the fibres' twist (a procedural normal map); off: smooth plies")
+      ->capture_default_str();
   backgroundOption_ =
       cmd.add_option("--background", background_,
                      "background colour #rrggbb (yarn view: a black yarn board, #121212)")
@@ -46,6 +54,8 @@ render::SceneOptions SceneCliOptions::scene(const SweepOptions& sweep) const {
   scene.sweep = sweep;
   scene.controlPolygon = controlPolygon_;
   scene.ambientOcclusion = !noOcclusion_;
+  scene.shadows = render::parseOnOff("shadows", shadows_);
+  scene.fibreGrooves = render::parseOnOff("grooves", grooves_);
   scene.detail = parseYarnDetail(detail_);
   scene.yarnLength = parseLengthMm("yarn_length", yarnLength_);
   render::validateYarnLength(scene.yarnLength);

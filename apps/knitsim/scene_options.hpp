@@ -12,8 +12,8 @@ namespace knitsim::cli {
 
 class SceneCliOptions {
  public:
-  //! --view, --detail, --yarn-length, --control-polygon, --no-occlusion, --background, --camera,
-  //! --azimuth, --elevation, --zoom.
+  //! --view, --detail, --yarn-length, --control-polygon, --no-occlusion, --shadows, --grooves,
+  //! --background, --camera, --azimuth, --elevation, --zoom.
   void addTo(CLI::App& command);
   //! Throws InvalidParameterError naming the option's field.
   [[nodiscard]] render::SceneOptions scene(const SweepOptions& sweep) const;
@@ -27,6 +27,8 @@ class SceneCliOptions {
   CLI::Option* backgroundOption_ = nullptr;
   bool controlPolygon_ = false;
   bool noOcclusion_ = false;
+  std::string shadows_ = "on";
+  std::string grooves_ = "on";
   std::string background_ = "#1e2228";
   std::string camera_ = "front";
   double azimuth_ = 0.0;

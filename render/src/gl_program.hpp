@@ -83,6 +83,8 @@ class Program {
 // The shader sources (shaders.cpp).
 extern const char* const kMeshVertexShader;
 extern const char* const kMeshShadedFragmentShader;
+extern const char* const kShadowVertexShader;
+extern const char* const kShadowFragmentShader;
 extern const char* const kCourseIdFragmentShader;
 extern const char* const kLineVertexShader;
 extern const char* const kLineGeometryShader;

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -43,13 +44,14 @@ struct MeshVertex {
   float normal[3];
   float occlusion;
   float tangent[3];  // along the yarn or ply; zero: the plain highlight
+  float fibrePhase;  // the groove normal map's coordinate
 };
 struct InstanceData {
   float offset[3];
   float color[3];
   std::uint32_t course;
 };
-static_assert(sizeof(InstanceData) == 28 && sizeof(MeshVertex) == 40);
+static_assert(sizeof(InstanceData) == 28 && sizeof(MeshVertex) == 44);
 using LineVertexData = InstanceData;  // position, colour, course: the same three fields
 
 // What one share of the scene has on the GPU; the objects go with it.
@@ -60,6 +62,7 @@ struct GpuMesh {
   GlBuffer instances;
   GLsizei indexCount = 0;
   GLsizei instanceCount = 0;
+  bool grooves = false;  // carries fibre groove phases
 };
 struct GpuLines {
   GlVertexArray vao;
@@ -137,7 +140,82 @@ struct Framebuffer {
   }
 };
 
+// --- Shadows from the key light -----------------------------------------------------------------
+
+const Vec3 kKeyLightEye = Vec3(-0.45, 0.60, 0.66).normalized();
+
+// World to the shadow map's [0, 1]³: a parallel projection along the key light, fitted to `box`;
+// depth 0 nearest the light.
+Eigen::Matrix4d lightMapMatrix(const Bounds& box, const Vec3& towardLight, Vec3& extent) {
+  const Vec3 z = towardLight.normalized();
+  const Vec3 helper = std::abs(z.y()) < 0.9 ? Vec3::UnitY() : Vec3::UnitX();
+  const Vec3 x = helper.cross(z).normalized();
+  const Vec3 y = z.cross(x);
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi = -lo;
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 c = box.corner(k);
+    const Vec3 l(x.dot(c), y.dot(c), z.dot(c));
+    lo = lo.cwiseMin(l);
+    hi = hi.cwiseMax(l);
+  }
+  // A margin so the outermost yarn is inside the map, and depth to spare at both ends.
+  const Vec3 pad = 0.01 * (hi - lo) + Vec3::Constant(1e-6);
+  lo -= pad;
+  hi += pad;
+  extent = hi - lo;
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.block<1, 3>(0, 0) = x.transpose() / extent.x();
+  m(0, 3) = -lo.x() / extent.x();
+  m.block<1, 3>(1, 0) = y.transpose() / extent.y();
+  m(1, 3) = -lo.y() / extent.y();
+  m.block<1, 3>(2, 0) = -z.transpose() / extent.z();
+  m(2, 3) = hi.z() / extent.z();
+  return m;
+}
+
+// The part of `box` the camera can see: the view frustum's corner rays cut the slab between the
+// box's lowest and highest z, widened by what casts a shadow into it from outside; the whole box
+// when a ray does not cross the slab ahead of the eye (an edge-on view).
+Bounds visiblePart(const Bounds& box, const Camera& camera, const Vec3& towardLight) {
+  const Eigen::Matrix4d inverse = camera.viewProjection().inverse();
+  const double height = box.max.z() - box.min.z();
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (int k = 0; k < 4; ++k) {
+    const double nx = (k & 1) ? 1.0 : -1.0;
+    const double ny = (k & 2) ? 1.0 : -1.0;
+    const Eigen::Vector4d a = inverse * Eigen::Vector4d(nx, ny, -1.0, 1.0);
+    const Eigen::Vector4d b = inverse * Eigen::Vector4d(nx, ny, 1.0, 1.0);
+    const Vec3 p0 = a.head<3>() / a.w();
+    const Vec3 p1 = b.head<3>() / b.w();
+    const double dz = p1.z() - p0.z();
+    for (const double plane : {box.min.z(), box.max.z()}) {
+      if (std::abs(dz) < 1e-12) return box;
+      const double t = (plane - p0.z()) / dz;
+      if (t < 0.0) return box;
+      const Vec3 q = p0 + std::min(t, 1.0) * (p1 - p0);
+      lo = lo.cwiseMin(q.head<2>());
+      hi = hi.cwiseMax(q.head<2>());
+    }
+  }
+  const double slope = towardLight.head<2>().norm() / std::max(std::abs(towardLight.z()), 1e-3);
+  const double reach = std::min(height * slope, 1e6);
+  Bounds out;
+  out.min = Vec3(std::max(box.min.x(), lo.x() - reach), std::max(box.min.y(), lo.y() - reach), box.min.z());
+  out.max = Vec3(std::min(box.max.x(), hi.x() + reach), std::min(box.max.y(), hi.y() + reach), box.max.z());
+  return out.empty() ? box : out;
+}
+
 }  // namespace
+
+Vec3 keyLightEye() { return kKeyLightEye; }
+
+Vec3 keyLightDirection(const Camera& camera) {
+  // The eye-space direction through the view's rotation (the view is a rotation and a shift).
+  const Eigen::Matrix3d rotation = camera.viewMatrix().block<3, 3>(0, 0);
+  return rotation.transpose() * kKeyLightEye;
+}
 
 struct Renderer::Impl {
   Program meshShaded{"yarn", detail::kMeshVertexShader, nullptr, detail::kMeshShadedFragmentShader};
@@ -150,6 +228,20 @@ struct Renderer::Impl {
                  detail::kMarkerFragmentShader};
   Program impostorQuad{"impostor", detail::kImpostorVertexShader, nullptr,
                        detail::kImpostorFragmentShader};
+  Program shadowDepth{"shadow", detail::kShadowVertexShader, nullptr, detail::kShadowFragmentShader};
+  // The key light's shadow map, kept between frames and remade when its size changes.
+  struct Shadow {
+    std::optional<GlTexture> texture;
+    std::optional<GlFramebuffer> fbo;
+    int size = 0;
+    bool active = false;  // this frame's meshes are shadowed
+    Eigen::Matrix4d toMap = Eigen::Matrix4d::Identity();
+    double texelWorld = 0.0;  // mm a texel covers, the larger side
+    double biasDepth = 0.0;
+  } shadow;
+  bool shadowsWanted = true;
+  Bounds geometry;  // every mesh instance's extent: what can cast a shadow
+  double thinnest = 0.0;  // the thinnest yarn drawn, mm
   std::vector<GpuMesh> meshes;
   std::vector<GpuLines> lines;
   std::vector<GpuMarkers> markers;
@@ -165,6 +257,100 @@ struct Renderer::Impl {
     markers.clear();
     quad.reset();
     impostor.reset();
+    geometry = {};
+    thinnest = 0.0;
+  }
+
+  // The depth pass from the key light into the shadow map, for the meshes as the camera lights
+  // them; restores the framebuffer and viewport it found. `focus`: fit the map to the part of the
+  // geometry the camera sees (not for the impostor's tile, which the camera does not see).
+  void renderShadowMap(const Camera& camera, int width, int height, bool focus) {
+    shadow.active = false;
+    if (!shadowsWanted || meshes.empty() || geometry.empty()) return;
+    // Level of detail: yarns a pixel or so wide show no shadow worth a second pass over them (the
+    // impostor's tile included: it stands for loops this small).
+    const double perPixel = camera.worldPerPixel(height);
+    if (std::isfinite(perPixel) && perPixel > 0.0 && thinnest < kShadowMinPixels * perPixel) return;
+    const Vec3 towardLight = keyLightDirection(camera);
+    const Bounds box = focus ? visiblePart(geometry, camera, towardLight) : geometry;
+    Vec3 extent;
+    shadow.toMap = lightMapMatrix(box, towardLight, extent);
+    // About 1.5 texels a pixel of the larger image side, 1024 to 4096.
+    GLint maxSize = 4096;
+    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
+    int size = 1024;
+    while (size < std::min(4096, maxSize) && size < 1.5 * std::max(width, height)) size *= 2;
+    GLint previous = 0;
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
+    if (size != shadow.size || !shadow.texture) {
+      shadow.texture.emplace();
+      glBindTexture(GL_TEXTURE_2D, shadow.texture->get());
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, size, size, 0, GL_DEPTH_COMPONENT,
+                   GL_UNSIGNED_INT, nullptr);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+      shadow.fbo.emplace();
+      glBindFramebuffer(GL_FRAMEBUFFER, shadow.fbo->get());
+      glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D,
+                             shadow.texture->get(), 0);
+      glDrawBuffer(GL_NONE);
+      glReadBuffer(GL_NONE);
+      shadow.size = size;
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, shadow.fbo->get());
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(previous));
+      return;  // drawn unshadowed rather than not at all
+    }
+    glViewport(0, 0, size, size);
+    glClearDepth(1.0);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    // Acne: a thin tube's lit side would compare with its own depth at every texel. The map keeps
+    // the sides that face away from the light, so a lit surface lies a yarn's thickness in front
+    // of what it is compared with; receivers also sample half a texel off their surface.
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_FRONT);
+    glFrontFace(GL_CCW);
+    const Eigen::Matrix4d toClip = (Eigen::Matrix4d() << 2, 0, 0, -1, 0, 2, 0, -1, 0, 0, 2, -1, 0, 0,
+                                    0, 1).finished() * shadow.toMap;
+    shadowDepth.use();
+    setMatrix(shadowDepth.uniform("uLightViewProjection"), toClip);
+    for (const GpuMesh& m : meshes) {
+      glBindVertexArray(m.vao.get());
+      glDrawElementsInstanced(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr, m.instanceCount);
+      stats.shadowTriangles += long{m.indexCount} / 3 * m.instanceCount;
+    }
+    glBindVertexArray(0);
+    glDisable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(previous));
+    glViewport(0, 0, width, height);
+    shadow.texelWorld = std::max(extent.x(), extent.y()) / size;
+    shadow.biasDepth = 0.05 * thinnest / extent.z();
+    shadow.active = true;
+    stats.shadows = true;
+  }
+
+  void setShadowUniforms(const Program& program) const {
+    glUniform3f(program.uniform("uKey"), static_cast<float>(kKeyLightEye.x()),
+                static_cast<float>(kKeyLightEye.y()), static_cast<float>(kKeyLightEye.z()));
+    glUniform1i(program.uniform("uShadows"), shadow.active ? 1 : 0);
+    glUniform1i(program.uniform("uShadowMap"), 1);
+    glUniform1f(program.uniform("uGrooveTilt"), 0.55F);
+    if (!shadow.active) return;
+    setMatrix(program.uniform("uLightViewProjection"), shadow.toMap);
+    glUniform1f(program.uniform("uShadowNormalOffset"), static_cast<float>(0.5 * shadow.texelWorld));
+    glUniform1f(program.uniform("uShadowTexel"), 1.0F / static_cast<float>(shadow.size));
+    glUniform1f(program.uniform("uShadowBias"), static_cast<float>(shadow.biasDepth));
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, shadow.texture->get());
+    glActiveTexture(GL_TEXTURE0);
   }
 
   void drawMeshes(const Program& program, const Camera& camera) {
@@ -177,7 +363,10 @@ struct Renderer::Impl {
     setMatrix(program.uniform("uView"), view);
     setMatrix(program.uniform("uViewProjection"), viewProjection);
     glUniform1f(program.uniform("uOcclusionStrength"), 0.85F);
+    setShadowUniforms(program);
+    const GLint grooves = program.uniform("uGrooves");
     for (const GpuMesh& m : meshes) {
+      glUniform1i(grooves, m.grooves ? 1 : 0);
       glBindVertexArray(m.vao.get());
       glDrawElementsInstanced(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr, m.instanceCount);
       ++stats.drawCalls;
@@ -322,6 +511,7 @@ const DrawStatistics& Renderer::statistics() const noexcept { return impl_->stat
 void Renderer::setScene(const Scene& scene) {
   impl_->clear();
   impl_->bounds = scene.bounds;
+  impl_->shadowsWanted = scene.shadows;
   for (const MeshBatch& batch : scene.meshes) {
     std::vector<MeshVertex> vertices(batch.mesh.vertexCount());
     for (size_t k = 0; k < vertices.size(); ++k) {
@@ -331,8 +521,18 @@ void Renderer::setScene(const Scene& scene) {
       vertices[k] = {{p.x(), p.y(), p.z()},
                      {n.x(), n.y(), n.z()},
                      batch.occlusion.empty() ? 0.0F : batch.occlusion[k],
-                     {t.x(), t.y(), t.z()}};
+                     {t.x(), t.y(), t.z()},
+                     batch.fibrePhase.empty() ? 0.0F : batch.fibrePhase[k]};
     }
+    // What can cast a shadow: the mesh moved by its smallest and largest offsets.
+    Bounds meshBox;
+    for (const Vec3f& q : batch.mesh.positions) meshBox.add(q.cast<double>());
+    Bounds offsets;
+    for (const LoopInstance& inst : batch.instances) offsets.add(inst.offset.cast<double>());
+    if (!meshBox.empty() && !offsets.empty())
+      impl_->geometry.add(Bounds{meshBox.min + offsets.min, meshBox.max + offsets.max});
+    if (batch.diameter > 0.0)
+      impl_->thinnest = impl_->thinnest > 0.0 ? std::min(impl_->thinnest, batch.diameter) : batch.diameter;
     std::vector<InstanceData> instances;
     instances.reserve(batch.instances.size());
     for (const LoopInstance& inst : batch.instances)
@@ -347,6 +547,7 @@ void Renderer::setScene(const Scene& scene) {
     floatAttribute(1, 3, stride, offsetof(MeshVertex, normal), 0);
     floatAttribute(2, 1, stride, offsetof(MeshVertex, occlusion), 0);
     floatAttribute(6, 3, stride, offsetof(MeshVertex, tangent), 0);
+    floatAttribute(7, 1, stride, offsetof(MeshVertex, fibrePhase), 0);
     m.instances = uploadBuffer(GL_ARRAY_BUFFER, instances);
     constexpr auto istride = static_cast<GLsizei>(sizeof(InstanceData));
     floatAttribute(3, 3, istride, offsetof(InstanceData, offset), 1);
@@ -355,6 +556,7 @@ void Renderer::setScene(const Scene& scene) {
     m.indices = uploadBuffer(GL_ELEMENT_ARRAY_BUFFER, batch.mesh.indices);
     m.indexCount = static_cast<GLsizei>(batch.mesh.indices.size());
     m.instanceCount = static_cast<GLsizei>(instances.size());
+    m.grooves = !batch.fibrePhase.empty();
     impl_->meshes.push_back(std::move(m));
   }
   for (const LineSet& set : scene.lines) {
@@ -409,12 +611,14 @@ void Renderer::setScene(const Scene& scene) {
 
 void Renderer::draw(const Camera& camera, int width, int height, const Rgb& background) {
   Impl& r = *impl_;
-  r.stats.drawCalls = r.stats.instances = r.stats.triangles = 0;
+  r.stats.drawCalls = r.stats.instances = r.stats.triangles = r.stats.shadowTriangles = 0;
   r.stats.impostor = false;
+  r.stats.shadows = false;
+  glDisable(GL_BLEND);
+  r.renderShadowMap(camera, width, height, !r.impostor);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDisable(GL_CULL_FACE);  // open tube ends show their inside
-  glDisable(GL_BLEND);
   if (r.impostor) {
     r.drawImpostor(camera, width, height, background);
     return;

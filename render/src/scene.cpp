@@ -134,14 +134,19 @@ std::vector<Vec3f> alongTangents(const TriangleMesh& m) {
 }
 
 // One batch holding every ply of one yarn piece, in world coordinates (one instance at 0).
+// `grooves`: the fibre grooves' phase per vertex, or none.
 MeshBatch plyBatch(std::vector<TriangleMesh> plies, double diameter, const Rgb& color,
-                   std::uint32_t course, bool occlusion) {
+                   std::uint32_t course, bool occlusion, const std::optional<FibreGrooves>& grooves) {
   MeshBatch batch;
   batch.diameter = diameter;
   if (occlusion) batch.occlusion = plyCreviceOcclusion(plies);
   for (const TriangleMesh& m : plies) {
     const std::vector<Vec3f> along = alongTangents(m);
     batch.tangents.insert(batch.tangents.end(), along.begin(), along.end());
+    if (grooves) {
+      const std::vector<float> phase = fibreGroovePhase(m, *grooves);
+      batch.fibrePhase.insert(batch.fibrePhase.end(), phase.begin(), phase.end());
+    }
     const auto base = static_cast<std::uint32_t>(batch.mesh.positions.size());
     batch.mesh.positions.insert(batch.mesh.positions.end(), m.positions.begin(), m.positions.end());
     batch.mesh.normals.insert(batch.mesh.normals.end(), m.normals.begin(), m.normals.end());
@@ -161,8 +166,11 @@ void addPlyMeshes(Scene& scene, const Fabric& fabric, const SceneOptions& option
     std::vector<TriangleMesh> plies;
     for (CourseMesh& p : pieces) plies.push_back(std::move(p.mesh));
     const Yarn& y = fabric.courseYarn(course, slot);
+    std::optional<FibreGrooves> grooves;
+    if (options.fibreGrooves) grooves = fibreGrooves(fabric, y.diameter);
     scene.meshes.push_back(plyBatch(std::move(plies), y.diameter, y.color,
-                                    static_cast<std::uint32_t>(course), options.ambientOcclusion));
+                                    static_cast<std::uint32_t>(course), options.ambientOcclusion,
+                                    grooves));
     scene.bounds.add(meshBounds(scene.meshes.back().mesh));
   }
 }
@@ -185,7 +193,12 @@ void addStraightYarn(Scene& scene, const Fabric& fabric, const SceneOptions& opt
   } else {
     meshes.push_back(sweepAlongFrames(frames, y.diameter, options.sweep));
   }
-  scene.meshes.push_back(plyBatch(std::move(meshes), y.diameter, y.color, 0, options.ambientOcclusion));
+  // Grooves where the fibres show: on the plies, or on a single yarn's tube at its own twist.
+  std::optional<FibreGrooves> grooves;
+  if (options.fibreGrooves && (options.detail == YarnDetail::Ply || yarn.plies == 1))
+    grooves = fibreGrooves(fabric, y.diameter);
+  scene.meshes.push_back(
+      plyBatch(std::move(meshes), y.diameter, y.color, 0, options.ambientOcclusion, grooves));
   scene.bounds.add(meshBounds(scene.meshes.back().mesh));
 }
 
@@ -280,6 +293,62 @@ int marginCells(double reach, double spacing, int cycle) {
 
 }  // namespace
 
+// --- Fibre grooves: the normal map's coordinates ----------------------------------------------
+
+FibreGrooves fibreGrooves(const Fabric& fabric, double yarnDiameter) {
+  const FabricSpec& spec = fabric.spec();
+  const ResolvedYarn yarn = resolveYarnStructure(spec);
+  FibreGrooves out;
+  // Fibres of diameter D fill kFibrePacking of the ply's section: n D² = φ dp², so the outer
+  // layer holds π dp / D = π sqrt(n / φ) of them.
+  out.grooves = static_cast<int>(std::clamp(
+      std::round(std::numbers::pi * std::sqrt(yarn.fibresPerPly / kFibrePacking)), 6.0, 400.0));
+  const auto sign = [](TwistDirection d) { return d == TwistDirection::Z ? 1.0 : -1.0; };
+  const double ply = sign(yarn.direction) * yarn.twistPerMetre / 1000.0;
+  if (yarn.plies == 1) {
+    out.turnsPerMm = ply;  // the single's own twist is the one that shows
+    return out;
+  }
+  // The singles as spun (the preset's singles factor on the single's count), twisted the other
+  // way from the ply twist. Plying carries each single round the yarn's axis with the same side
+  // inwards: on the ply's rotation-minimising frames that adds the ply helix's torsion,
+  // Tp·cos²αp turns per mm of ply in the ply's direction (Treloar's untwisting of the singles).
+  const YarnPreset& preset = yarnPreset(spec.yarnStructure.preset.empty() ? "ring-cotton"
+                                                                          : spec.yarnStructure.preset);
+  const double singles = defaultTwistPerMetre(preset, 1, yarn.tex / yarn.plies) / 1000.0;
+  const PlyLayout layout = plyLayout(yarn.plies, yarnDiameter);
+  const double tanHelix = 2.0 * std::numbers::pi * layout.helixRadius * std::abs(ply);
+  const double cos2 = 1.0 / (1.0 + tanHelix * tanHelix);
+  out.turnsPerMm = -sign(yarn.direction) * singles + ply * cos2;
+  return out;
+}
+
+std::vector<float> fibreGroovePhase(const TriangleMesh& m, const FibreGrooves& grooves) {
+  std::vector<float> out(m.positions.size(), 0.0F);
+  size_t stride = 1;
+  while (stride < m.uvs.size() && m.uvs[stride].x() == m.uvs[0].x()) ++stride;
+  if (stride < 2 || m.positions.size() < 2 * stride) return out;
+  const size_t rings = (m.positions.size() - 2 * stride) / stride;
+  const size_t sides = stride - 1;
+  double s = 0.0;
+  Vec3 previous = Vec3::Zero();
+  for (size_t k = 0; k < rings; ++k) {
+    Vec3 centre = Vec3::Zero();
+    for (size_t i = 0; i < sides; ++i) centre += m.positions[k * stride + i].cast<double>();
+    centre /= static_cast<double>(sides);
+    if (k > 0) s += (centre - previous).norm();
+    previous = centre;
+    // v runs counter-clockwise about the tangent, as the ply phase does: a fibre of a Z twist is
+    // at v = v0 + T s, so the groove phase is constant along it.
+    const double turns = -grooves.turnsPerMm * s;
+    for (size_t i = 0; i < stride; ++i) {
+      const double v = m.uvs[k * stride + i].y();
+      out[k * stride + i] = static_cast<float>(2.0 * std::numbers::pi * grooves.grooves * (v + turns));
+    }
+  }
+  return out;
+}
+
 bool impostorApplies(const Fabric& fabric, const Camera& camera, int height, double cellPixels) {
   const LoopParameters& loop = fabric.loop();
   const double perPixel = camera.worldPerPixel(height);
@@ -336,6 +405,7 @@ Scene buildImpostorScene(const Fabric& fabric, const SceneOptions& options) {
   impostor.min = scene.bounds.min.head<2>();
   impostor.max = scene.bounds.max.head<2>();
   scene.impostor = impostor;
+  scene.shadows = options.shadows;
   return scene;
 }
 
@@ -345,6 +415,12 @@ View parseView(const std::string& text) {
   if (text == "path") return View::Path;
   if (text == "yarn") return View::Yarn;
   throw InvalidParameterError("view", "must be fabric, loop, path or yarn, got '" + text + "'");
+}
+
+bool parseOnOff(const std::string& field, const std::string& text) {
+  if (text == "on") return true;
+  if (text == "off") return false;
+  throw InvalidParameterError(field, "must be on or off, got '" + text + "'");
 }
 
 void validateYarnLength(double lengthMm) {
@@ -424,6 +500,7 @@ Scene buildScene(const Fabric& fabric, const SceneOptions& options, const Rgb& b
     case View::Path: addPath(scene, fabric, options, background); break;
     case View::Yarn: addStraightYarn(scene, fabric, options); break;
   }
+  scene.shadows = options.shadows;
   return scene;
 }
 

@@ -19,13 +19,18 @@ layout(location = 3) in vec3 iOffset;   // per instance: origin + loopOffset(i, 
 layout(location = 4) in vec3 iColor;    // per instance: the yarn's colour (sRGB)
 layout(location = 5) in uint iCourse;   // per instance: the course
 layout(location = 6) in vec3 aTangent;  // along the yarn or ply; zero: the plain highlight
+layout(location = 7) in float aFibrePhase;  // 2π a groove, constant along a fibre
 uniform mat4 uView;
 uniform mat4 uViewProjection;
+uniform mat4 uLightViewProjection;  // world to the key light's shadow map, [0, 1]³
+uniform float uShadowNormalOffset;  // mm along the normal: receivers sample off their surface
 out vec3 vPositionEye;
 out vec3 vNormalEye;
 out vec3 vTangentEye;
 out vec3 vColor;
 out float vOcclusion;
+out vec3 vShadowCoord;
+out float vFibrePhase;
 flat out uint vCourse;
 void main() {
   vec4 world = vec4(aPosition + iOffset, 1.0);
@@ -35,30 +40,93 @@ void main() {
   vColor = iColor;
   vOcclusion = aOcclusion;
   vCourse = iCourse;
+  vShadowCoord = (uLightViewProjection * vec4(world.xyz + uShadowNormalOffset * aNormal, 1.0)).xyz;
+  vFibrePhase = aFibrePhase;
   gl_Position = uViewProjection * world;
 }
+)";
+
+// The key light's depth pass: the same vertices, the light's parallel projection, no colour.
+const char* const kShadowVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 aPosition;
+layout(location = 3) in vec3 iOffset;
+uniform mat4 uLightViewProjection;
+void main() { gl_Position = uLightViewProjection * vec4(aPosition + iOffset, 1.0); }
+)";
+
+const char* const kShadowFragmentShader = R"(#version 330 core
+void main() {}
 )";
 
 // Lights are fixed to the camera, so the back view is lit as well as the front: a key light from
 // the upper left, a weaker fill from the lower right, a sky/ground ambient term. Occlusion darkens
 // the ambient and fill fully and the key partly: the crevices where one yarn passes under another.
+// The key light is also shadowed: yarns cast shadows on each other through the shadow map.
 const char* const kMeshShadedFragmentShader = R"(#version 330 core
 in vec3 vPositionEye;
 in vec3 vNormalEye;
 in vec3 vTangentEye;
 in vec3 vColor;
 in float vOcclusion;
+in vec3 vShadowCoord;
+in float vFibrePhase;
 flat in uint vCourse;
 uniform float uOcclusionStrength;
+uniform vec3 uKey;  // eye space, toward the key light
+uniform bool uShadows;
+uniform sampler2DShadow uShadowMap;
+uniform float uShadowTexel;  // 1 / the map's side
+uniform float uShadowBias;   // depth, in the map's [0, 1]
+uniform bool uGrooves;
+uniform float uGrooveTilt;   // radians: the normal's lean at a fibre's flank
 out vec4 fragColor;
+
+// The fraction of the key light that reaches this point: 3 × 3 bilinear comparisons (PCF), a
+// penumbra of about three texels.
+float keyVisibility() {
+  if (!uShadows) return 1.0;
+  vec3 p = vShadowCoord;
+  if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return 1.0;
+  float lit = 0.0;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      lit += texture(uShadowMap, vec3(p.xy + 1.25 * uShadowTexel * vec2(dx, dy), p.z - uShadowBias));
+  return lit / 9.0;
+}
+
+// Fibre grooves, a procedural normal map: across each fibre the normal leans from -tilt to +tilt
+// toward the direction the phase grows (its surface gradient, from screen-space derivatives), as
+// over a row of round fibres. Faded out where a groove is under 2 pixels (the map's mipmap).
+vec3 fibreNormal(vec3 n) {
+  float cycles = vFibrePhase * 0.15915494;
+  float perPixel = fwidth(cycles);
+  float fade = 1.0 - smoothstep(0.25, 0.5, perPixel);
+  if (fade <= 0.0) return n;
+  vec3 dpx = dFdx(vPositionEye);
+  vec3 dpy = dFdy(vPositionEye);
+  vec3 r1 = cross(dpy, n);
+  vec3 r2 = cross(n, dpx);
+  float det = dot(dpx, r1);
+  if (abs(det) < 1e-20) return n;
+  vec3 g = (dFdx(cycles) * r1 + dFdy(cycles) * r2) / det;
+  g -= n * dot(n, g);
+  if (dot(g, g) < 1e-20) return n;
+  g = normalize(g);
+  float x = fract(cycles) - 0.5;  // -0.5 to 0.5 across one fibre
+  float lean = uGrooveTilt * fade * asin(clamp(2.0 * x, -1.0, 1.0)) / 1.5707963;
+  return normalize(n * cos(lean) + g * sin(lean));
+}
+
 void main() {
   vec3 n = normalize(vNormalEye);
   if (!gl_FrontFacing) n = -n;  // the inside of a tube seen through its open end
+  if (uGrooves && dot(vTangentEye, vTangentEye) > 0.25) n = fibreNormal(n);
   vec3 v = normalize(-vPositionEye);
   vec3 albedo = pow(vColor, vec3(2.2));
   float open = 1.0 - uOcclusionStrength * vOcclusion;
-  const vec3 key = normalize(vec3(-0.45, 0.60, 0.66));
+  vec3 key = uKey;
   const vec3 fill = normalize(vec3(0.60, -0.30, 0.74));
+  float shadow = keyVisibility();
   float diffuseKey = max(dot(n, key), 0.0);
   float diffuseFill = max(dot(n, fill), 0.0);
   vec3 h = normalize(key + v);
@@ -73,9 +141,10 @@ void main() {
              * smoothstep(0.0, 0.25, diffuseKey);
   }
   float sky = 0.5 + 0.5 * n.y;
-  vec3 linear = albedo * (0.80 * diffuseKey * mix(0.45, 1.0, open) + 0.28 * diffuseFill * open)
+  vec3 linear = albedo * (0.80 * diffuseKey * shadow * mix(0.45, 1.0, open)
+                          + 0.28 * diffuseFill * open)
               + albedo * mix(0.08, 0.20, sky) * open
-              + vec3(specular) * open;
+              + vec3(specular) * shadow * open;
   fragColor = vec4(pow(linear, vec3(1.0 / 2.2)), 1.0);
 }
 )";

@@ -32,7 +32,20 @@ struct DrawStatistics {
   long meshesUploaded = 0;  //!< distinct loop meshes on the GPU
   //! The fabric was drawn as an Impostor: triangles are the tile's plus the quad's.
   bool impostor = false;
+  //! The key light's shadow map was drawn (Scene::shadows), with this many triangles.
+  bool shadows = false;
+  long shadowTriangles = 0;
 };
+
+//! Yarns narrower than this many pixels (the thinnest of a scene, at the camera's target) cast no
+//! shadows: the shadow pass is skipped.
+inline constexpr double kShadowMinPixels = 1.5;
+
+//! Toward the key light, in eye coordinates: upper left, in front. The lights are fixed to the
+//! camera, so the back is lit like the front.
+[[nodiscard]] Vec3 keyLightEye();
+//! The same in world coordinates for `camera`: the direction the key light's shadows fall against.
+[[nodiscard]] Vec3 keyLightDirection(const Camera& camera);
 
 class Renderer {
  public:

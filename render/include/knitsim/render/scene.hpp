@@ -27,6 +27,10 @@ enum class View {
 //! "fabric", "loop", "path", "yarn" -> view. Throws InvalidParameterError("view", ...).
 [[nodiscard]] View parseView(const std::string& text);
 
+//! "on" / "off" -> true / false, for switches such as --shadows. Throws
+//! InvalidParameterError(field, ...) for anything else.
+[[nodiscard]] bool parseOnOff(const std::string& field, const std::string& text);
+
 struct SceneOptions {
   View view = View::Fabric;
   SweepOptions sweep;
@@ -43,6 +47,11 @@ struct SceneOptions {
   double yarnLength = 5.0;  //!< mm, the yarn view's piece of yarn
   //! Yarn view: rings along the piece (0: about 3 pixels apart for a 1280-pixel-wide picture).
   int yarnRings = 0;
+  //! Yarns cast shadows from the key light on each other (a shadow map, Renderer).
+  bool shadows = true;
+  //! Ply detail and the yarn view: grooves between the fibres of each ply, a procedural normal
+  //! map along the fibres' helix (fibreGrooves).
+  bool fibreGrooves = true;
 };
 
 //! Plies narrower than this many pixels are drawn as one tube of the yarn's diameter.
@@ -63,6 +72,9 @@ struct MeshBatch {
   //! One per vertex: the unit direction along the yarn or ply, for the anisotropic (Kajiya-Kay)
   //! highlight of ply detail and the yarn view; empty, or zero at a vertex: the plain highlight.
   std::vector<Vec3f> tangents;
+  //! One per vertex: the phase of the fibre grooves, 2π per groove, constant along a fibre
+  //! (fibreGrooves); empty: no grooves.
+  std::vector<float> fibrePhase;
   std::vector<LoopInstance> instances;
 };
 
@@ -106,6 +118,7 @@ struct Scene {
   Bounds bounds;  //!< of everything drawn, yarn surfaces included
   //! Set: `meshes` are the loops around one periodic tile, drawn into a texture and repeated.
   std::optional<Impostor> impostor;
+  bool shadows = true;  //!< SceneOptions::shadows
 };
 
 //! Loops whose cell (W × C) is under this many pixels are drawn as an impostor.
@@ -142,6 +155,25 @@ void validateYarnLength(double lengthMm);
 //! enough courses and wales around it to cover it seen up to 60° off the normal) and the whole
 //! fabric's bounds. Throws InvalidParameterError from the sweep options.
 [[nodiscard]] Scene buildImpostorScene(const Fabric& fabric, const SceneOptions& options);
+
+//! The fibres of a ply as its surface shows them, for the groove normal map.
+struct FibreGrooves {
+  int grooves = 0;  //!< around the ply: π·sqrt(fibres per ply / kFibrePacking), at least 6
+  //! Turns per mm of the fibres about the ply's own axis (on its rotation-minimising frames), signed:
+  //! + right-handed (Z). A single yarn: its twist. Plied: the singles' twist less what plying the
+  //! other way takes out, σs·Ts + σp·Tp·cos²αp per mm of ply.
+  double turnsPerMm = 0.0;
+};
+
+//! Fraction of a ply's section that is fibre (0.5 to 0.6 for spun yarns).
+inline constexpr double kFibrePacking = 0.6;
+
+//! The grooves of `fabric`'s yarn (its resolved structure) on a ply of `yarnDiameter`'s layout.
+[[nodiscard]] FibreGrooves fibreGrooves(const Fabric& fabric, double yarnDiameter);
+
+//! Per vertex of a sweepAlongFrames tube (one ply): N·(2π v − 2π T s) with v its place around the
+//! ring and s the arc length of its ring along the ply, 0 on the caps.
+[[nodiscard]] std::vector<float> fibreGroovePhase(const TriangleMesh& ply, const FibreGrooves& grooves);
 
 //! The colour a course's centreline gets in the path view: its yarn's colour, or black or white
 //! when that is too close to the background to be seen.
