@@ -18,6 +18,7 @@
 #include "knitsim/render/offscreen.hpp"
 #include "knitsim/render/scene.hpp"
 #include "knitsim/render/testing.hpp"
+#include "knitsim/surface/ply.hpp"
 #include "process.hpp"
 #include "test_support.hpp"
 
@@ -168,6 +169,84 @@ TEST(Scene, LevelOfDetailFollowsThePixelSize) {
   spheres.style = YarnStyle::Spheres;
   EXPECT_EQ(levelOfDetail(fabric, spheres, far.worldPerPixel(240)).samplesPerLoop,
             asked.samplesPerLoop);  // the paper's spheres stay where they are
+}
+
+// Across detail levels: zooming in from far away, the fabric goes from the impostor to the tube
+// to plies and never back; plies are drawn exactly where they are kPlyMinPixels wide, the impostor
+// exactly where impostorApplies; a tube asked stays a tube. Random yarns and fabric sizes.
+TEST(Scene, DetailLevelFollowsThePixelSizeAcrossLevels) {
+  std::mt19937 rng(test::testSeed(11));
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    FabricSpec spec;
+    spec.courses = 10 + static_cast<int>(150 * u01(rng));
+    spec.wales = 10 + static_cast<int>(150 * u01(rng));
+    spec.yarnStructure.plies = 2 + trial % 3;
+    spec.loop.yarnDiameter *= 0.8 + 0.5 * u01(rng);
+    const Fabric fabric(spec);
+    SceneOptions options;
+    options.detail = YarnDetail::Ply;
+    const Scene tube = buildScene(fabric, SceneOptions{}, {});
+    const int height = 200 + static_cast<int>(800 * u01(rng));
+    const double plyDiameter =
+        plyLayout(*spec.yarnStructure.plies, spec.loop.yarnDiameter).plyDiameter;
+    int rank = -1;  // 0 impostor, 1 tube, 2 ply
+    std::string seen;
+    for (double zoom = 0.5; zoom < 400.0; zoom *= 1.25) {
+      CameraOptions c;
+      c.zoom = zoom;
+      const Camera camera = frameBounds(tube.bounds, c, 4 * height / 3, height);
+      const double perPixel = camera.worldPerPixel(height);
+      const DetailLevel level = chooseDetailLevel(fabric, options, camera, height);
+      const std::string where = "trial " + std::to_string(trial) + " " +
+                                std::to_string(spec.courses) + "x" + std::to_string(spec.wales) +
+                                " zoom " + std::to_string(zoom) + " ply " +
+                                std::to_string(plyDiameter / perPixel) + " px";
+      EXPECT_EQ(level.impostor, impostorApplies(fabric, camera, height)) << where;
+      if (!level.impostor) {
+        EXPECT_EQ(level.detail == YarnDetail::Ply, plyDiameter >= kPlyMinPixels * perPixel) << where;
+        const SweepOptions lod = levelOfDetail(fabric, options.sweep, perPixel);
+        EXPECT_EQ(level.sweep.samplesPerLoop, lod.samplesPerLoop) << where;
+      }
+      const int now = level.impostor ? 0 : level.detail == YarnDetail::Tube ? 1 : 2;
+      EXPECT_GE(now, rank) << where << " after " << seen;
+      rank = now;
+      seen += std::to_string(now);
+      // A tube asked is never drawn finer.
+      EXPECT_NE(chooseDetailLevel(fabric, SceneOptions{}, camera, height).detail, YarnDetail::Ply);
+    }
+    EXPECT_EQ(rank, 2) << "close up, plies: " << seen;
+  }
+}
+
+// The impostor of a fabric asked at ply detail is drawn from plies (each course's plies, with
+// their tangents), not from the tube.
+TEST(Scene, PlyImpostorTileIsBuiltFromPlies) {
+  FabricSpec spec;
+  spec.courses = spec.wales = 300;
+  spec.yarnStructure.plies = 3;
+  const Fabric fabric(spec);
+  SceneOptions options;
+  options.ambientOcclusion = false;
+  const Scene tube = buildImpostorScene(fabric, options);
+  options.detail = YarnDetail::Ply;
+  const Scene plies = buildImpostorScene(fabric, options);
+  ASSERT_TRUE(plies.impostor.has_value());
+  for (const MeshBatch& b : tube.meshes) EXPECT_TRUE(b.tangents.empty());
+  size_t pieces = 0;
+  for (const MeshBatch& b : plies.meshes) {
+    EXPECT_EQ(b.tangents.size(), b.mesh.positions.size());
+    EXPECT_EQ(b.fibrePhase.size(), b.mesh.positions.size());
+    ++pieces;
+  }
+  EXPECT_GT(pieces, 4u);  // a batch per course of the tile and its margins
+  // Same tile, same fabric: the same extent within the plies' tubes' sides.
+  EXPECT_EQ(plies.impostor->period, tube.impostor->period);
+  EXPECT_EQ(plies.impostor->tileOrigin, tube.impostor->tileOrigin);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(plies.impostor->min[k], tube.impostor->min[k], 0.5 * spec.loop.yarnDiameter) << k;
+    EXPECT_NEAR(plies.impostor->max[k], tube.impostor->max[k], 0.5 * spec.loop.yarnDiameter) << k;
+  }
 }
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
@@ -592,6 +671,36 @@ TEST_F(Rendered, ImpostorMatchesTheLoopsItStandsFor) {
       EXPECT_NEAR(a.redFraction, b.redFraction, 0.1) << where;
     }
   }
+}
+
+// The impostor of a fabric asked at ply detail is drawn from plies and stands for the plies as
+// the tube's impostor stands for the tube: the same mean colour within 0.03 a channel, the
+// coverage within 0.12 (the plies are under a pixel here, and the tile's mipmaps blur the gaps).
+TEST_F(Rendered, PlyImpostorMatchesThePliesItStandsFor) {
+  FabricSpec spec;
+  spec.courses = spec.wales = 48;
+  spec.yarnStructure.plies = 3;
+  spec.courseColors = {kRed, kRed, kBlue, kBlue};
+  const Fabric fabric(spec);
+  RenderOptions options = impostorOptions(320, 240);
+  options.scene.detail = YarnDetail::Ply;
+  options.scene.sweep.samplesPerLoop = 16;
+  options.scene.sweep.sides = 8;
+  const Rendering tile = renderer_->render(fabric, options);
+  ASSERT_TRUE(tile.statistics.impostor);
+  EXPECT_EQ(tile.detail, YarnDetail::Ply);
+  options.scene.adaptiveDetail = false;  // every loop, as plies
+  const Rendering loops = renderer_->render(fabric, options);
+  ASSERT_FALSE(loops.statistics.impostor);
+  EXPECT_EQ(loops.detail, YarnDetail::Ply);
+  const ImageSummary a = summarize(tile.image, options.image.background);
+  const ImageSummary b = summarize(loops.image, options.image.background);
+  EXPECT_NEAR(a.mean.r, b.mean.r, 0.03);
+  EXPECT_NEAR(a.mean.g, b.mean.g, 0.03);
+  EXPECT_NEAR(a.mean.b, b.mean.b, 0.03);
+  EXPECT_NEAR(a.covered, b.covered, 0.12);
+  EXPECT_GT(a.redFraction, 0.25);
+  EXPECT_GT(a.blueFraction, 0.25);
 }
 
 // Several renderers in one process, as the Python module will have: each draws in its own

@@ -262,12 +262,18 @@ TEST_F(YarnBoard, PlyDetailWhereThePliesAreWideEnough) {
   };
   EXPECT_GT(covered(near.image), 0.8 * covered(tube.image));
   EXPECT_LT(covered(near.image), 1.02 * covered(tube.image));
-  // Far away the plies are under kPlyMinPixels: the tube (here the impostor) is drawn.
-  spec.courses = spec.wales = 200;
+  // Farther, the plies are under kPlyMinPixels: the tube is drawn; farther still the impostor,
+  // its tile drawn from plies.
+  spec.courses = spec.wales = 40;
   options.scene.detail = YarnDetail::Ply;
   options.image.courseIds = false;
   const Rendering far = renderer_->render(Fabric(spec), options);
+  EXPECT_FALSE(far.statistics.impostor);
   EXPECT_EQ(far.detail, YarnDetail::Tube);
+  spec.courses = spec.wales = 200;
+  const Rendering farther = renderer_->render(Fabric(spec), options);
+  EXPECT_TRUE(farther.statistics.impostor);
+  EXPECT_EQ(farther.detail, YarnDetail::Ply);
 }
 
 }  // namespace

@@ -32,39 +32,21 @@ Rendering OffscreenRenderer::render(const Fabric& fabric, const RenderOptions& o
   const auto sceneStart = std::chrono::steady_clock::now();
   SceneOptions scene = options.scene;
   // Framed from the tube: the plies fill the same envelope. The yarn view frames its own piece.
-  const YarnDetail detail = scene.detail;
   if (scene.view != View::Yarn) scene.detail = YarnDetail::Tube;
   Scene built = buildScene(fabric, scene, options.image.background);
   out.camera = frameBounds(built.bounds, options.camera, options.image.width, options.image.height);
-  // Plies a couple of pixels wide or more are drawn ply by ply; narrower ones as the tube.
-  bool plies = false;
-  if (detail == YarnDetail::Ply && (scene.view == View::Fabric || scene.view == View::Loop)) {
-    const ResolvedYarn yarn = resolveYarnStructure(fabric.spec());
-    double thinnest = fabric.loop().yarnDiameter;
-    for (const Yarn& y : fabric.yarns()) thinnest = std::min(thinnest, y.diameter);
-    const double plyPixels = plyLayout(yarn.plies, thinnest).plyDiameter /
-                             out.camera.worldPerPixel(options.image.height);
-    plies = !scene.adaptiveDetail || plyPixels >= kPlyMinPixels;
-  }
-  // Loops a few pixels wide: one periodic tile repeated (the course id pass needs the loops).
-  if (scene.adaptiveDetail && scene.impostor && scene.view == View::Fabric &&
-      !options.image.courseIds &&
-      impostorApplies(fabric, out.camera, options.image.height)) {
-    built = buildImpostorScene(fabric, scene);
-  } else if (scene.adaptiveDetail && scene.view != View::Path && scene.view != View::Yarn) {
-    // The camera from the requested sweep frames the coarser one too: same yarn, fewer facets.
-    const SweepOptions lod =
-        levelOfDetail(fabric, scene.sweep, out.camera.worldPerPixel(options.image.height));
-    if (plies || lod.samplesPerLoop != scene.sweep.samplesPerLoop || lod.sides != scene.sweep.sides) {
-      scene.sweep = lod;
-      scene.detail = plies ? YarnDetail::Ply : YarnDetail::Tube;
-      built = buildScene(fabric, scene, options.image.background);
-    }
-  } else if (plies) {
-    scene.detail = YarnDetail::Ply;
-    built = buildScene(fabric, scene, options.image.background);
-  }
-  out.detail = scene.view == View::Yarn ? detail : scene.detail;
+  // The detail the pixel size affords: plies where they are a couple of pixels wide, the tube
+  // narrower, the impostor (built at the asked detail) for loops a few pixels wide. The course id
+  // pass needs the loops.
+  SceneOptions wanted = options.scene;
+  if (options.image.courseIds) wanted.impostor = false;
+  const DetailLevel level =
+      chooseDetailLevel(fabric, wanted, out.camera, options.image.height);
+  if (!(level == DetailLevel{scene.detail, false, scene.sweep}))
+    built = buildDetailScene(fabric, wanted, level, options.image.background);
+  scene.detail = level.detail;
+  scene.sweep = level.sweep;
+  out.detail = level.detail;
   out.sweep = scene.sweep;
   const auto report = [&](double fraction) {
     if (options.progress) options.progress(fraction);

@@ -389,14 +389,24 @@ Scene buildImpostorScene(const Fabric& fabric, const SceneOptions& options) {
   const Fabric tile(spec);
 
   Scene scene;
-  addLoopMeshes(scene, tile, options, tile.courses(), tile.wales());
-  // Bounds of the whole fabric: each mesh moved by loop (0, 0)'s and loop (m-1, n-1)'s offsets.
   const Vec3 first = fabric.spec().origin;
-  const Vec3 last = first + fabric.loopOffset(fabric.courses() - 1, fabric.wales() - 1);
-  scene.bounds = {};
-  for (const MeshBatch& batch : scene.meshes) {
-    const Bounds mesh = meshBounds(batch.mesh);
-    scene.bounds.add(Bounds{mesh.min + first, mesh.max + last});
+  if (options.detail == YarnDetail::Ply) {
+    // The tile's courses as plies, in the tile fabric's coordinates (its origin is the fabric's):
+    // the whole fabric reaches from the tile's lowest corner to its highest moved by the courses
+    // and wales the fabric has beyond the tile.
+    addPlyMeshes(scene, tile, options);
+    const Bounds all = scene.bounds;
+    const Vec3 beyond = fabric.loopOffset(fabric.courses() - tile.courses(), fabric.wales() - tile.wales());
+    scene.bounds = Bounds{all.min, all.max + beyond};
+  } else {
+    addLoopMeshes(scene, tile, options, tile.courses(), tile.wales());
+    // Bounds of the whole fabric: each mesh moved by loop (0, 0)'s and loop (m-1, n-1)'s offsets.
+    const Vec3 last = first + fabric.loopOffset(fabric.courses() - 1, fabric.wales() - 1);
+    scene.bounds = {};
+    for (const MeshBatch& batch : scene.meshes) {
+      const Bounds mesh = meshBounds(batch.mesh);
+      scene.bounds.add(Bounds{mesh.min + first, mesh.max + last});
+    }
   }
   Impostor impostor;
   impostor.tileOrigin = (first + fabric.loopOffset(courseMargin, waleMargin)).head<2>();
@@ -407,6 +417,45 @@ Scene buildImpostorScene(const Fabric& fabric, const SceneOptions& options) {
   scene.impostor = impostor;
   scene.shadows = options.shadows;
   return scene;
+}
+
+// --- Level of detail across detail levels ------------------------------------------------------
+
+YarnDetail detailForPixels(const Fabric& fabric, YarnDetail asked, double worldPerPixel) {
+  if (!std::isfinite(worldPerPixel) || worldPerPixel <= 0.0) return asked;
+  double thinnest = fabric.loop().yarnDiameter;
+  for (const Yarn& y : fabric.yarns()) thinnest = std::min(thinnest, y.diameter);
+  // From the detail asked down to the tube, the first whose parts are wide enough.
+  if (asked == YarnDetail::Ply) {
+    const ResolvedYarn yarn = resolveYarnStructure(fabric.spec());
+    if (plyLayout(yarn.plies, thinnest).plyDiameter >= kPlyMinPixels * worldPerPixel)
+      return YarnDetail::Ply;
+  }
+  return YarnDetail::Tube;
+}
+
+DetailLevel chooseDetailLevel(const Fabric& fabric, const SceneOptions& options,
+                              const Camera& camera, int height, double cellPixels) {
+  DetailLevel level{options.detail, false, options.sweep};
+  if (options.view == View::Path) return {YarnDetail::Tube, false, options.sweep};
+  if (options.view == View::Yarn || !options.adaptiveDetail) return level;
+  if (options.impostor && options.view == View::Fabric &&
+      impostorApplies(fabric, camera, height, cellPixels)) {
+    level.impostor = true;  // the tile at the detail and sweep asked: it keeps the yarn's look
+    return level;
+  }
+  const double perPixel = camera.worldPerPixel(height);
+  level.detail = detailForPixels(fabric, options.detail, perPixel);
+  level.sweep = levelOfDetail(fabric, options.sweep, perPixel);
+  return level;
+}
+
+Scene buildDetailScene(const Fabric& fabric, const SceneOptions& options, const DetailLevel& level,
+                       const Rgb& background) {
+  SceneOptions chosen = options;
+  chosen.detail = level.detail;
+  chosen.sweep = level.sweep;
+  return level.impostor ? buildImpostorScene(fabric, chosen) : buildScene(fabric, chosen, background);
 }
 
 View parseView(const std::string& text) {

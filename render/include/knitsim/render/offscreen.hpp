@@ -25,7 +25,9 @@ struct Rendering {
   Camera camera;
   DrawStatistics statistics;
   SweepOptions sweep;  //!< the resolution drawn, after levelOfDetail
-  YarnDetail detail = YarnDetail::Tube;  //!< what was drawn: ply only where plies are wide enough
+  //! What was drawn (chooseDetailLevel): ply only where plies are wide enough; for an impostor,
+  //! its tile's detail.
+  YarnDetail detail = YarnDetail::Tube;
   double sceneSeconds = 0.0;  //!< sweep, occlusion, upload
   double drawSeconds = 0.0;   //!< draw, resolve, read back
 };

@@ -42,7 +42,7 @@ struct SceneOptions {
   //! Impostor (impostorApplies); off: always the loop meshes.
   bool impostor = true;
   //! Ply: each ply its own tube (knitsim/surface/ply.hpp), where a ply is at least
-  //! kPlyMinPixels wide (OffscreenRenderer decides; buildScene draws what it is asked).
+  //! kPlyMinPixels wide (chooseDetailLevel decides; buildScene draws what it is asked).
   YarnDetail detail = YarnDetail::Tube;
   double yarnLength = 5.0;  //!< mm, the yarn view's piece of yarn
   //! Yarn view: rings along the piece (0: about 3 pixels apart for a 1280-pixel-wide picture).
@@ -153,7 +153,9 @@ void validateYarnLength(double lengthMm);
 
 //! The fabric view as an Impostor: the loop meshes of a small fabric (the periodic tile and
 //! enough courses and wales around it to cover it seen up to 60° off the normal) and the whole
-//! fabric's bounds. Throws InvalidParameterError from the sweep options.
+//! fabric's bounds. At ply detail the tile's yarns are plies (their phase does not repeat with the
+//! tile: a seam every tile, under a pixel at the sizes the impostor is drawn). Throws
+//! InvalidParameterError from the sweep options.
 [[nodiscard]] Scene buildImpostorScene(const Fabric& fabric, const SceneOptions& options);
 
 //! The fibres of a ply as its surface shows them, for the groove normal map.
@@ -174,6 +176,38 @@ inline constexpr double kFibrePacking = 0.6;
 //! Per vertex of a sweepAlongFrames tube (one ply): N·(2π v − 2π T s) with v its place around the
 //! ring and s the arc length of its ring along the ply, 0 on the caps.
 [[nodiscard]] std::vector<float> fibreGroovePhase(const TriangleMesh& ply, const FibreGrooves& grooves);
+
+//! How a view is drawn at the camera's pixel size: the level of detail across the yarn's detail
+//! levels, the sweep's resolution and the impostor together.
+struct DetailLevel {
+  //! What the loops are drawn with (or the impostor's tile): the detail asked, or coarser where
+  //! its parts are too narrow (detailForPixels).
+  YarnDetail detail = YarnDetail::Tube;
+  bool impostor = false;  //!< one periodic tile, drawn at the detail and sweep asked
+  SweepOptions sweep;     //!< the loops' sweep after levelOfDetail; the tile's: as asked
+  friend bool operator==(const DetailLevel& a, const DetailLevel& b) {
+    return a.detail == b.detail && a.impostor == b.impostor &&
+           a.sweep.samplesPerLoop == b.sweep.samplesPerLoop && a.sweep.sides == b.sweep.sides;
+  }
+};
+
+//! The finest detail, no finer than `asked`, whose parts are wide enough at `worldPerPixel` (mm a
+//! pixel): plies at least kPlyMinPixels wide (the thinnest yarn's plies), else the tube.
+[[nodiscard]] YarnDetail detailForPixels(const Fabric& fabric, YarnDetail asked,
+                                         double worldPerPixel);
+
+//! The choice `knitsim render` makes for `camera` in an image `height` pixels high. With
+//! adaptiveDetail: the impostor where loops are under `cellPixels` (and options.impostor, the
+//! fabric view), its tile built from the asked detail so that it keeps the yarn's look; else
+//! detailForPixels at levelOfDetail's sweep. Without: exactly what is asked. The yarn and path
+//! views draw what is asked.
+[[nodiscard]] DetailLevel chooseDetailLevel(const Fabric& fabric, const SceneOptions& options,
+                                            const Camera& camera, int height,
+                                            double cellPixels = kImpostorCellPixels);
+
+//! The scene for a chosen level: buildScene or buildImpostorScene with its detail and sweep.
+[[nodiscard]] Scene buildDetailScene(const Fabric& fabric, const SceneOptions& options,
+                                     const DetailLevel& level, const Rgb& background);
 
 //! The colour a course's centreline gets in the path view: its yarn's colour, or black or white
 //! when that is too close to the background to be seen.
