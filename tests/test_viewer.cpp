@@ -14,7 +14,9 @@
 
 #include "knitsim/errors.hpp"
 #include "knitsim/machine/knitting_machine.hpp"
+#include "knitsim/spec/yarn_structure.hpp"
 #include "knitsim/stitch/chart.hpp"
+#include "knitsim/surface/ply.hpp"
 #include "knitsim/viewer/viewer.hpp"
 #include "process.hpp"
 #include "test_support.hpp"
@@ -492,6 +494,126 @@ TEST(Viewer, ZoomSwitchesDetailWithHysteresis) {
   EXPECT_FALSE(zoomTo(1.15 * threshold)) << "loops stay loops within the margin " << cellPixels();
   EXPECT_TRUE(zoomTo(0.8 * threshold)) << cellPixels();
   EXPECT_EQ(window.framesReadBack(), 0);
+}
+
+// ---- the yarn's structure, the detail level and the light in the panel -------------------------
+
+// The yarn keys as the panel sets them (applyField, the command line's parser): random valid
+// values are the structure drawn; values out of range are refused with the library's message in
+// the panel, naming the key, and the last good fabric stays; empty text gives the default back.
+TEST(Viewer, YarnFieldsSetTheStructureAndBadValuesKeepTheLastFabric) {
+  viewer::ViewerOptions o = smallWindow();
+  viewer::Viewer window(o);
+  const std::uint32_t seed = test::testSeed(43);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const std::vector<std::string> presets = {"ring-cotton", "open-end-cotton", "worsted-wool",
+                                            "acrylic", "polyester-filament"};
+  for (int trial = 0; trial < 3; ++trial) {
+    const std::string preset = presets[rng() % presets.size()];
+    const int plies = 1 + static_cast<int>(rng() % 6);
+    const double twist = std::round(200.0 + 600.0 * u01(rng));
+    const std::string direction = rng() % 2 ? "S" : "Z";
+    const double hairiness = std::round(50.0 * u01(rng)) / 10.0;
+    const double hairLength = std::round(30.0 * u01(rng)) / 10.0;
+    const std::string inputs = preset + " " + std::to_string(plies) + " plies " +
+                               std::to_string(twist) + " " + direction + " seed " +
+                               std::to_string(seed);
+    ASSERT_TRUE(window.applyField("yarn_preset", preset)) << inputs << ": " << window.lastError();
+    ASSERT_TRUE(window.applyField("plies", std::to_string(plies))) << inputs << ": " << window.lastError();
+    ASSERT_TRUE(window.applyField("twist", std::to_string(twist))) << inputs << ": " << window.lastError();
+    ASSERT_TRUE(window.applyField("twist_direction", direction)) << inputs << ": " << window.lastError();
+    ASSERT_TRUE(window.applyField("hairiness", std::to_string(hairiness))) << inputs;
+    ASSERT_TRUE(window.applyField("hair_length", std::to_string(hairLength))) << inputs;
+    const ResolvedYarn y = resolveYarnStructure(window.fabric().spec());
+    EXPECT_EQ(window.fabric().spec().yarnStructure.preset, preset) << inputs;
+    EXPECT_EQ(y.plies, plies) << inputs;
+    EXPECT_DOUBLE_EQ(y.twistPerMetre, twist) << inputs;
+    EXPECT_EQ(toString(y.direction), direction) << inputs;
+    EXPECT_NEAR(y.hairiness, hairiness, 1e-9) << inputs;
+    EXPECT_NEAR(y.hairLengthMm, hairLength, 1e-9) << inputs;
+    EXPECT_TRUE(window.lastError().empty()) << window.lastError();
+  }
+  ASSERT_TRUE(window.applyField("plies", "2")) << window.lastError();
+  window.renderFrame();
+  EXPECT_EQ(errorTextPixels(window.screenshotToImage()), 0);
+  const FabricSpec good = window.fabric().spec();
+  for (const auto& [key, text] : std::vector<std::pair<std::string, std::string>>{
+           {"plies", "9"}, {"plies", "two"}, {"twist", "40000"}, {"twist", "-5"},
+           {"twist_direction", "X"}, {"hairiness", "-1"}, {"hair_length", "500"},
+           {"yarn_preset", "mohair"}}) {
+    EXPECT_FALSE(window.applyField(key, text)) << key << "=" << text;
+    EXPECT_NE(window.lastError().find(key), std::string::npos) << key << "=" << text << ": "
+                                                                << window.lastError();
+    EXPECT_EQ(window.fabric().spec().yarnStructure, good.yarnStructure) << key << "=" << text;
+  }
+  window.renderFrame();
+  EXPECT_GT(errorTextPixels(window.screenshotToImage()), 50) << "the message should be in the panel";
+  EXPECT_GT(fabricCoverage(window.screenshotToImage()), 0.2);
+  // A twist that parsed but winds past 60° stays in its field for the next edit to mend, as a
+  // flat machine waits for its needles: the default twist (empty) builds again.
+  EXPECT_FALSE(window.applyField("plies", "3"));
+  EXPECT_NE(window.lastError().find("twist"), std::string::npos) << window.lastError();
+  ASSERT_TRUE(window.applyField("twist", "")) << window.lastError();
+  EXPECT_EQ(resolveYarnStructure(window.fabric().spec()).plies, 3);
+  // Empty plies: the preset's again.
+  ASSERT_TRUE(window.applyField("plies", "")) << window.lastError();
+  EXPECT_FALSE(window.fabric().spec().yarnStructure.plies.has_value());
+  EXPECT_EQ(resolveYarnStructure(window.fabric().spec()).plies,
+            yarnPreset(window.fabric().spec().yarnStructure.preset).plies);
+}
+
+// Ply detail from the panel's detail choice: drawn as plies close up and as the tube once the
+// plies are under render::kPlyMinPixels, as `knitsim render` chooses (render::detailForPixels);
+// shadows on and off from the panel's checkbox.
+TEST(Viewer, DetailChoiceDrawsPliesWhereTheyAreWideEnoughAndShadowsSwitch) {
+  viewer::ViewerOptions o = smallWindow();
+  o.showPanel = false;
+  o.spec.yarnStructure.plies = 3;
+  viewer::Viewer window(o);
+  window.renderFrame();
+  EXPECT_EQ(nlohmann::json::parse(window.reportJson())["detail"], "tube");
+  render::SceneOptions plies = o.scene;
+  plies.detail = YarnDetail::Ply;
+  ASSERT_TRUE(window.applySceneOptions(plies)) << window.lastError();
+  const auto drawnAt = [&](double zoom) {
+    render::CameraOptions c = o.camera;
+    c.zoom = zoom;
+    window.setCamera(c);
+    window.renderFrame();
+    return nlohmann::json::parse(window.reportJson());
+  };
+  for (const double zoom : {2.0, 1.0, 0.5, 0.25, 0.12}) {
+    const nlohmann::json report = drawnAt(zoom);
+    const double perPixel = window.camera().worldPerPixel(o.height);
+    const double plyPixels =
+        plyLayout(3, window.fabric().loop().yarnDiameter).plyDiameter / perPixel;
+    if (report["drawn"] == "impostor") {
+      EXPECT_EQ(report["detail"], "ply") << "the tile is drawn from plies; zoom " << zoom;
+      continue;
+    }
+    EXPECT_EQ(report["detail"] == "ply", plyPixels >= render::kPlyMinPixels)
+        << "zoom " << zoom << ", plies " << plyPixels << " px: " << report.dump();
+    EXPECT_EQ(report["detail"], std::string(toString(render::detailForPixels(
+                                    window.fabric(), YarnDetail::Ply, perPixel))));
+  }
+  EXPECT_EQ(drawnAt(2.0)["detail"], "ply");
+  EXPECT_TRUE(window.drawStatistics().shadows);
+  const render::Image shadowed = window.screenshotToImage();
+  plies.shadows = false;
+  ASSERT_TRUE(window.applySceneOptions(plies)) << window.lastError();
+  window.renderFrame();
+  EXPECT_FALSE(window.drawStatistics().shadows);
+  const render::Image plain = window.screenshotToImage();
+  EXPECT_GT(meanDifference(shadowed, plain), 0.2) << "shadows should change the picture";
+  // Shadows darken: the shadowed picture is no brighter anywhere on average.
+  double a = 0.0, b = 0.0;
+  for (size_t k = 0; k < plain.rgba.size(); ++k) {
+    a += shadowed.rgba[k];
+    b += plain.rgba[k];
+  }
+  EXPECT_LT(a, b);
+  EXPECT_EQ(window.framesReadBack(), 2);
 }
 
 }  // namespace

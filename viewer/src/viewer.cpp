@@ -25,6 +25,7 @@
 #include "knitsim/render/headless_context.hpp"
 #include "knitsim/render/renderer.hpp"
 #include "knitsim/spec/spec.hpp"
+#include "knitsim/spec/yarn_structure.hpp"
 #include "knitsim/stitch/chart.hpp"
 
 namespace knitsim::viewer {
@@ -61,6 +62,7 @@ void ensureGlfw() {
 constexpr std::array<const char*, 4> kSectionNames = {"circle", "ellipse", "racetrack",
                                                       "lenticular"};
 constexpr std::array<const char*, 3> kStyleNames = {"tube", "spheres", "central path"};
+constexpr std::array<const char*, 2> kDetailNames = {"tube", "ply"};
 
 // Panel limits: what the sliders allow. The library's own limits are wider.
 constexpr double kMinLength = 0.01;
@@ -73,14 +75,15 @@ constexpr int kPanelWidth = 400;
 // zooming across a step would switch meshes back and forth.
 constexpr double kDetailHysteresis = 1.3;
 
-// How the fabric is drawn: the loops at a sweep, or the renderer's impostor (its tile's loops at
-// the requested sweep).
+// How the fabric is drawn: the loops at a sweep and a yarn detail, or the renderer's impostor
+// (its tile's loops at the requested sweep and detail).
 struct Detail {
   bool impostor = false;
   SweepOptions sweep;
+  YarnDetail detail = YarnDetail::Tube;
   bool operator==(const Detail& o) const {
     return impostor == o.impostor && sweep.samplesPerLoop == o.sweep.samplesPerLoop &&
-           sweep.sides == o.sweep.sides;
+           sweep.sides == o.sweep.sides && detail == o.detail;
   }
 };
 
@@ -88,9 +91,11 @@ double ratio(int a, int b) {
   return static_cast<double>(std::max(a, b)) / static_cast<double>(std::max(1, std::min(a, b)));
 }
 
-// About: the rings times the ring points, two triangles each, for every loop.
-double loopTriangles(const Fabric& fabric, const SweepOptions& sweep) {
-  return 2.0 * sweep.samplesPerLoop * sweep.sides * static_cast<double>(fabric.loopCount());
+// About: the rings times the ring points, two triangles each, for every loop (every ply of it at
+// ply detail: the plies' sides are fewer, their rings at least as many).
+double loopTriangles(const Fabric& fabric, const SweepOptions& sweep, YarnDetail detail) {
+  const double plies = detail == YarnDetail::Ply ? resolveYarnStructure(fabric.spec()).plies : 1.0;
+  return 2.0 * plies * sweep.samplesPerLoop * sweep.sides * static_cast<double>(fabric.loopCount());
 }
 
 // The choice `knitsim render` makes (render/src/offscreen.cpp), with the viewer's triangle budget
@@ -98,20 +103,25 @@ double loopTriangles(const Fabric& fabric, const SweepOptions& sweep) {
 Detail chooseDetail(const Fabric& fabric, const render::SceneOptions& options,
                     const render::Camera& camera, int height, long triangleBudget,
                     const Detail* current) {
-  if (!options.adaptiveDetail || options.view == render::View::Path) return {false, options.sweep};
-  const SweepOptions lod =
-      render::levelOfDetail(fabric, options.sweep, camera.worldPerPixel(height));
+  if (options.view == render::View::Path) return {false, options.sweep, YarnDetail::Tube};
+  if (!options.adaptiveDetail) return {false, options.sweep, options.detail};
+  const double perPixel = camera.worldPerPixel(height);
+  const SweepOptions lod = render::levelOfDetail(fabric, options.sweep, perPixel);
+  // Plies where they are wide enough, as `knitsim render` draws them (render::detailForPixels).
+  const YarnDetail detail = render::detailForPixels(fabric, options.detail, perPixel);
   if (options.impostor && options.view == render::View::Fabric) {
-    const bool overBudget = loopTriangles(fabric, lod) > static_cast<double>(triangleBudget);
+    const bool overBudget = loopTriangles(fabric, lod, detail) > static_cast<double>(triangleBudget);
     double cellPixels = overBudget ? kBusyImpostorCellPixels : render::kImpostorCellPixels;
     if (current && current->impostor) cellPixels *= kDetailHysteresis;
-    if (render::impostorApplies(fabric, camera, height, cellPixels)) return {true, options.sweep};
+    // The tile at the detail asked: up to kBusyImpostorCellPixels a loop its plies show.
+    if (render::impostorApplies(fabric, camera, height, cellPixels))
+      return {true, options.sweep, options.detail};
   }
-  if (current && !current->impostor &&
+  if (current && !current->impostor && current->detail == detail &&
       ratio(current->sweep.samplesPerLoop, lod.samplesPerLoop) < kDetailHysteresis &&
       ratio(current->sweep.sides, lod.sides) < kDetailHysteresis)
     return *current;
-  return {false, lod};
+  return {false, lod, detail};
 }
 
 // Spec keys whose edit is resolved again (resolveFabricSpec), and the derived keys that edit
@@ -124,6 +134,7 @@ const std::map<std::string_view, std::vector<std::string_view>>& machineSettingK
       {"yarn_tex", {"yarn_diameter", "yarn_count", "yarn_tex"}},
       {"fibre", {"yarn_diameter"}},
       {"fibre_density", {"yarn_diameter"}},
+      {"yarn_preset", {"yarn_diameter"}},  // the preset's fibre density: d from the count
   };
   return keys;
 }
@@ -199,7 +210,10 @@ struct Viewer::Impl {
     }
     const double fabricMs = msSince(t0);
     t0 = Clock::now();
-    render::Scene built = render::buildScene(next, sceneOptions, background);
+    // Framed from the tube, as `knitsim render` frames it: the plies fill the same envelope.
+    render::SceneOptions framing = sceneOptions;
+    framing.detail = YarnDetail::Tube;
+    render::Scene built = render::buildScene(next, framing, background);
     // Framed as `knitsim render` frames it, then drawn at the detail that camera needs.
     const render::Bounds nextFramed = built.bounds;
     int width = 0;
@@ -210,7 +224,7 @@ struct Viewer::Impl {
         chooseDetail(next, sceneOptions,
                      cameraFor(nextFramed, std::max(width, 64), std::max(height, 64), showPanel),
                      std::max(height, 64), options.triangleBudget, nullptr);
-    if (!(detail == Detail{false, sceneOptions.sweep}))
+    if (!(detail == Detail{false, sceneOptions.sweep, YarnDetail::Tube}))
       built = buildDetailed(next, sceneOptions, detail);
     const double sceneMs = msSince(t0);
     t0 = Clock::now();
@@ -231,10 +245,7 @@ struct Viewer::Impl {
 
   [[nodiscard]] render::Scene buildDetailed(const Fabric& f, const render::SceneOptions& o,
                                             const Detail& detail) const {
-    if (detail.impostor) return render::buildImpostorScene(f, o);
-    render::SceneOptions coarser = o;
-    coarser.sweep = detail.sweep;
-    return render::buildScene(f, coarser, background);
+    return render::buildDetailScene(f, o, {detail.detail, detail.impostor, detail.sweep}, background);
   }
 
   // Before a frame: sweep again when the camera has moved far enough from the detail drawn.
@@ -352,10 +363,18 @@ bool Viewer::Impl::applyField(std::string_view key, const std::string& text) {
   FabricSpec next = edited;
   try {
     const std::string k(key);
-    if (text.empty() && (key == "stitch_length" || key == "needles" || key == "colorwork")) {
-      // Nothing typed: back to none (W, C, H stay as they are; needles from π·D·G).
+    const bool yarnKey = key == "plies" || key == "twist" || key == "twist_direction" ||
+                         key == "hairiness" || key == "hair_length";
+    if (text.empty() && (key == "stitch_length" || key == "needles" || key == "colorwork" || yarnKey)) {
+      // Nothing typed: back to none (W, C, H stay as they are; needles from π·D·G; the yarn's
+      // structure from the count and the preset).
       if (key == "stitch_length") next.stitchLength.reset();
       if (key == "needles") next.machine.needles.reset();
+      if (key == "plies") next.yarnStructure.plies.reset();
+      if (key == "twist") next.yarnStructure.twist.reset();
+      if (key == "twist_direction") next.yarnStructure.direction.reset();
+      if (key == "hairiness") next.yarnStructure.hairiness.reset();
+      if (key == "hair_length") next.yarnStructure.hairLength.reset();
       if (key == "colorwork") {
         next.colorwork.reset();
         next.colorworkFile.clear();
@@ -393,6 +412,11 @@ std::string fieldText(const FabricSpec& spec, std::string_view key) {
   if (key == "efficiency") return numberText(spec.machine.efficiency);
   if (key == "chart") return spec.chartFile;
   if (key == "colorwork") return spec.colorworkFile;
+  const YarnStructure& y = spec.yarnStructure;
+  if (key == "plies") return y.plies ? std::to_string(*y.plies) : "";
+  if (key == "twist") return y.twist ? numberText(*y.twist) : "";
+  if (key == "hairiness") return y.hairiness ? numberText(*y.hairiness) : "";
+  if (key == "hair_length") return y.hairLength ? numberText(*y.hairLength) : "";
   return "";
 }
 
@@ -435,7 +459,8 @@ void Viewer::Impl::drawPanel() {
 
   if (refreshFields) {
     for (const char* key : {"stitch_length", "yarn_count", "gauge", "machine_diameter", "feeders",
-                            "needles", "rpm", "efficiency", "chart", "colorwork"}) {
+                            "needles", "rpm", "efficiency", "chart", "colorwork", "plies", "twist",
+                            "hairiness", "hair_length"}) {
       std::array<char, 512>& buffer = fields[key];
       std::snprintf(buffer.data(), buffer.size(), "%s", fieldText(edited, key).c_str());
     }
@@ -559,6 +584,43 @@ void Viewer::Impl::drawPanel() {
   if (sceneNext.view == render::View::Path)
     changed |= ImGui::Checkbox("control polygon", &sceneNext.controlPolygon);
 
+  if (ImGui::CollapsingHeader("Yarn structure and light", ImGuiTreeNodeFlags_DefaultOpen)) {
+    // Detail and light are scene options; the yarn's keys go through applyField like the
+    // machine's, so a value out of range is the library's message and the last good fabric stays.
+    int detail = scene.detail == YarnDetail::Ply ? 1 : 0;
+    if (ImGui::Combo("detail", &detail, kDetailNames.data(), static_cast<int>(kDetailNames.size()))) {
+      sceneNext.detail = detail == 1 ? YarnDetail::Ply : YarnDetail::Tube;
+      changed = true;
+    }
+    changed |= ImGui::Checkbox("shadows", &sceneNext.shadows);
+    ImGui::SameLine();
+    changed |= ImGui::Checkbox("fibre grooves", &sceneNext.fibreGrooves);
+    std::vector<std::string> presets;
+    for (const YarnPreset& p : yarnPresets()) presets.emplace_back(p.name);
+    const std::string preset =
+        edited.yarnStructure.preset.empty() ? std::string("ring-cotton") : edited.yarnStructure.preset;
+    if (auto name = pickName("yarn preset", preset, presets)) field.emplace("yarn_preset", *name);
+    textField("plies", "plies", "1 to 6; empty: the count's");
+    textField("twist turns/m", "twist", "empty: from the count");
+    const std::vector<std::string> directions = {"S", "Z"};
+    const std::string direction =
+        edited.yarnStructure.direction ? std::string(toString(*edited.yarnStructure.direction))
+                                       : std::string("(default)");
+    if (auto name = pickName("twist direction", direction, directions))
+      field.emplace("twist_direction", *name);
+    textField("hairiness /mm", "hairiness", "the preset's");
+    textField("hair length mm", "hair_length", "the preset's");
+    if (fabric) {
+      try {
+        const ResolvedYarn y = resolveYarnStructure(fabric->spec());
+        ImGui::TextDisabled("drawn: %d plies, %.0f turns/m %s, %d fibres a ply", y.plies,
+                            y.twistPerMetre, std::string(toString(y.direction)).c_str(),
+                            y.fibresPerPly);
+      } catch (const Error&) {
+      }
+    }
+  }
+
   if (ImGui::CollapsingHeader("Machine and yarn", ImGuiTreeNodeFlags_DefaultOpen)) {
     textField("L stitch length", "stitch_length", "mm, e.g. 2.8");
     textField("yarn count", "yarn_count", "30Ne, 20tex, 2/30Nm");
@@ -636,13 +698,15 @@ void Viewer::Impl::drawPanel() {
   }
   ImGui::Text("rebuild %.1f ms (fabric %.2f, scene %.1f, upload %.1f)", timing.totalMs(),
               timing.fabricMs, timing.sceneMs, timing.uploadMs);
+  const std::string detailName(toString(drawn.detail));
   if (drawStats.impostor)
-    ImGui::Text("drawn: impostor, tile at %d x %d; frame %.0f ms", drawn.sweep.samplesPerLoop,
-                drawn.sweep.sides, frameTimes.lastMs);
+    ImGui::Text("drawn: impostor of %s, tile at %d x %d; frame %.0f ms", detailName.c_str(),
+                drawn.sweep.samplesPerLoop, drawn.sweep.sides, frameTimes.lastMs);
   else
-    ImGui::Text("drawn: loops at %d x %d, %.2f M triangles; frame %.0f ms",
+    ImGui::Text("drawn: %s loops at %d x %d, %.2f M triangles; frame %.0f ms", detailName.c_str(),
                 drawn.sweep.samplesPerLoop, drawn.sweep.sides,
                 static_cast<double>(drawStats.triangles) * 1e-6, frameTimes.lastMs);
+  ImGui::Text("shadows: %s", drawStats.shadows ? "drawn" : scene.shadows ? "yarns too thin" : "off");
 
   ImGui::Separator();
   ImGui::InputText("##export", exportPath.data(), exportPath.size());
@@ -867,6 +931,9 @@ std::string Viewer::reportJson() const {
   j["samples_per_loop"] = s.drawn.sweep.samplesPerLoop;
   j["sides"] = s.drawn.sweep.sides;
   j["triangles"] = s.drawStats.triangles;
+  j["detail"] = std::string(toString(s.drawn.detail));
+  j["shadows"] = s.drawStats.shadows;
+  j["shadow_triangles"] = s.drawStats.shadowTriangles;
   j["courses"] = spec.courses;
   j["wales"] = spec.wales;
   j["pattern"] = spec.patternName;
