@@ -788,6 +788,14 @@ TEST(RenderCommand, WritesAPngOfTheAskedSize) {
   r = knitsim("render '" + (dir / "g.png").string() + "' --width 0");
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("width"), std::string::npos) << r.err;
+  for (const char* option : {"--shadows", "--grooves"}) {
+    r = knitsim("render '" + (dir / "g.png").string() + "' " + option + " maybe");
+    EXPECT_EQ(r.exitCode, 2) << option;
+    EXPECT_NE(r.err.find(option + 2), std::string::npos) << r.err;
+  }
+  r = knitsim("render '" + (dir / "g.png").string() + "' -m 2 -n 2 --width 64 --height 48 --shadows off --grooves off");
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  std::filesystem::remove(dir / "g.png");
   r = knitsim("render '" + (dir / "g.jpg").string() + "'");
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_FALSE(std::filesystem::exists(dir / "g.png"));
