@@ -238,7 +238,9 @@ struct Renderer::Impl {
     Eigen::Matrix4d toMap = Eigen::Matrix4d::Identity();
     double texelWorld = 0.0;  // mm a texel covers, the larger side
     double biasDepth = 0.0;
+    long drawnForScene = -1;  // the scene the map holds, with toMap: unchanged, it is reused
   } shadow;
+  long sceneVersion = 0;  // counts setScene calls
   bool shadowsWanted = true;
   Bounds geometry;  // every mesh instance's extent: what can cast a shadow
   double thinnest = 0.0;  // the thinnest yarn drawn, mm
@@ -274,12 +276,21 @@ struct Renderer::Impl {
     const Vec3 towardLight = keyLightDirection(camera);
     const Bounds box = focus ? visiblePart(geometry, camera, towardLight) : geometry;
     Vec3 extent;
-    shadow.toMap = lightMapMatrix(box, towardLight, extent);
+    const Eigen::Matrix4d toMap = lightMapMatrix(box, towardLight, extent);
     // About 1.5 texels a pixel of the larger image side, 1024 to 4096.
     GLint maxSize = 4096;
     glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
     int size = 1024;
     while (size < std::min(4096, maxSize) && size < 1.5 * std::max(width, height)) size *= 2;
+    // The same scene seen the same way (a viewer's frames while nothing moves): the map holds.
+    if (shadow.texture && size == shadow.size && shadow.drawnForScene == sceneVersion &&
+        toMap == shadow.toMap) {
+      shadow.active = true;
+      stats.shadows = true;
+      return;
+    }
+    shadow.toMap = toMap;
+    shadow.drawnForScene = -1;
     GLint previous = 0;
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous);
     if (size != shadow.size || !shadow.texture) {
@@ -333,6 +344,7 @@ struct Renderer::Impl {
     glViewport(0, 0, width, height);
     shadow.texelWorld = std::max(extent.x(), extent.y()) / size;
     shadow.biasDepth = 0.05 * thinnest / extent.z();
+    shadow.drawnForScene = sceneVersion;
     shadow.active = true;
     stats.shadows = true;
   }
@@ -510,6 +522,7 @@ const DrawStatistics& Renderer::statistics() const noexcept { return impl_->stat
 
 void Renderer::setScene(const Scene& scene) {
   impl_->clear();
+  ++impl_->sceneVersion;
   impl_->bounds = scene.bounds;
   impl_->shadowsWanted = scene.shadows;
   for (const MeshBatch& batch : scene.meshes) {

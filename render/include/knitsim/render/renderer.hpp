@@ -32,7 +32,8 @@ struct DrawStatistics {
   long meshesUploaded = 0;  //!< distinct loop meshes on the GPU
   //! The fabric was drawn as an Impostor: triangles are the tile's plus the quad's.
   bool impostor = false;
-  //! The key light's shadow map was drawn (Scene::shadows), with this many triangles.
+  //! The key light's shadows were drawn (Scene::shadows), the map with this many triangles this
+  //! frame: 0 when the last frame's map was kept (the same scene seen the same way).
   bool shadows = false;
   long shadowTriangles = 0;
 };
