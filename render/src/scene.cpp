@@ -135,14 +135,19 @@ std::vector<Vec3f> alongTangents(const TriangleMesh& m) {
 }
 
 // One batch holding every ply of one yarn piece, in world coordinates (one instance at 0).
+// `grooves`: the fibre grooves' phase per vertex, or none.
 MeshBatch plyBatch(std::vector<TriangleMesh> plies, double diameter, const Rgb& color,
-                   std::uint32_t course, bool occlusion) {
+                   std::uint32_t course, bool occlusion, const std::optional<FibreGrooves>& grooves) {
   MeshBatch batch;
   batch.diameter = diameter;
   if (occlusion) batch.occlusion = plyCreviceOcclusion(plies);
   for (const TriangleMesh& m : plies) {
     const std::vector<Vec3f> along = alongTangents(m);
     batch.tangents.insert(batch.tangents.end(), along.begin(), along.end());
+    if (grooves) {
+      const std::vector<float> phase = fibreGroovePhase(m, *grooves);
+      batch.fibrePhase.insert(batch.fibrePhase.end(), phase.begin(), phase.end());
+    }
     const auto base = static_cast<std::uint32_t>(batch.mesh.positions.size());
     batch.mesh.positions.insert(batch.mesh.positions.end(), m.positions.begin(), m.positions.end());
     batch.mesh.normals.insert(batch.mesh.normals.end(), m.normals.begin(), m.normals.end());
@@ -162,8 +167,11 @@ void addPlyMeshes(Scene& scene, const Fabric& fabric, const SceneOptions& option
     std::vector<TriangleMesh> plies;
     for (CourseMesh& p : pieces) plies.push_back(std::move(p.mesh));
     const Yarn& y = fabric.courseYarn(course, slot);
+    std::optional<FibreGrooves> grooves;
+    if (options.fibreGrooves) grooves = fibreGrooves(fabric, y.diameter);
     scene.meshes.push_back(plyBatch(std::move(plies), y.diameter, y.color,
-                                    static_cast<std::uint32_t>(course), options.ambientOcclusion));
+                                    static_cast<std::uint32_t>(course), options.ambientOcclusion,
+                                    grooves));
     scene.bounds.add(meshBounds(scene.meshes.back().mesh));
   }
 }
@@ -186,7 +194,12 @@ void addStraightYarn(Scene& scene, const Fabric& fabric, const SceneOptions& opt
   } else {
     meshes.push_back(sweepAlongFrames(frames, y.diameter, options.sweep));
   }
-  scene.meshes.push_back(plyBatch(std::move(meshes), y.diameter, y.color, 0, options.ambientOcclusion));
+  // Grooves where the fibres show: on the plies, or on a single yarn's tube at its own twist.
+  std::optional<FibreGrooves> grooves;
+  if (options.fibreGrooves && (options.detail == YarnDetail::Ply || yarn.plies == 1))
+    grooves = fibreGrooves(fabric, y.diameter);
+  scene.meshes.push_back(
+      plyBatch(std::move(meshes), y.diameter, y.color, 0, options.ambientOcclusion, grooves));
   scene.bounds.add(meshBounds(scene.meshes.back().mesh));
 }
 
@@ -281,6 +294,62 @@ int marginCells(double reach, double spacing, int cycle) {
 
 }  // namespace
 
+// --- Fibre grooves: the normal map's coordinates ----------------------------------------------
+
+FibreGrooves fibreGrooves(const Fabric& fabric, double yarnDiameter) {
+  const FabricSpec& spec = fabric.spec();
+  const ResolvedYarn yarn = resolveYarnStructure(spec);
+  FibreGrooves out;
+  // Fibres of diameter D fill kFibrePacking of the ply's section: n D² = φ dp², so the outer
+  // layer holds π dp / D = π sqrt(n / φ) of them.
+  out.grooves = static_cast<int>(std::clamp(
+      std::round(std::numbers::pi * std::sqrt(yarn.fibresPerPly / kFibrePacking)), 6.0, 400.0));
+  const auto sign = [](TwistDirection d) { return d == TwistDirection::Z ? 1.0 : -1.0; };
+  const double ply = sign(yarn.direction) * yarn.twistPerMetre / 1000.0;
+  if (yarn.plies == 1) {
+    out.turnsPerMm = ply;  // the single's own twist is the one that shows
+    return out;
+  }
+  // The singles as spun (the preset's singles factor on the single's count), twisted the other
+  // way from the ply twist. Plying carries each single round the yarn's axis with the same side
+  // inwards: on the ply's rotation-minimising frames that adds the ply helix's torsion,
+  // Tp·cos²αp turns per mm of ply in the ply's direction (Treloar's untwisting of the singles).
+  const YarnPreset& preset = yarnPreset(spec.yarnStructure.preset.empty() ? "ring-cotton"
+                                                                          : spec.yarnStructure.preset);
+  const double singles = defaultTwistPerMetre(preset, 1, yarn.tex / yarn.plies) / 1000.0;
+  const PlyLayout layout = plyLayout(yarn.plies, yarnDiameter);
+  const double tanHelix = 2.0 * std::numbers::pi * layout.helixRadius * std::abs(ply);
+  const double cos2 = 1.0 / (1.0 + tanHelix * tanHelix);
+  out.turnsPerMm = -sign(yarn.direction) * singles + ply * cos2;
+  return out;
+}
+
+std::vector<float> fibreGroovePhase(const TriangleMesh& m, const FibreGrooves& grooves) {
+  std::vector<float> out(m.positions.size(), 0.0F);
+  size_t stride = 1;
+  while (stride < m.uvs.size() && m.uvs[stride].x() == m.uvs[0].x()) ++stride;
+  if (stride < 2 || m.positions.size() < 2 * stride) return out;
+  const size_t rings = (m.positions.size() - 2 * stride) / stride;
+  const size_t sides = stride - 1;
+  double s = 0.0;
+  Vec3 previous = Vec3::Zero();
+  for (size_t k = 0; k < rings; ++k) {
+    Vec3 centre = Vec3::Zero();
+    for (size_t i = 0; i < sides; ++i) centre += m.positions[k * stride + i].cast<double>();
+    centre /= static_cast<double>(sides);
+    if (k > 0) s += (centre - previous).norm();
+    previous = centre;
+    // v runs counter-clockwise about the tangent, as the ply phase does: a fibre of a Z twist is
+    // at v = v0 + T s, so the groove phase is constant along it.
+    const double turns = -grooves.turnsPerMm * s;
+    for (size_t i = 0; i < stride; ++i) {
+      const double v = m.uvs[k * stride + i].y();
+      out[k * stride + i] = static_cast<float>(2.0 * std::numbers::pi * grooves.grooves * (v + turns));
+    }
+  }
+  return out;
+}
+
 bool impostorApplies(const Fabric& fabric, const Camera& camera, int height, double cellPixels) {
   const LoopParameters& loop = fabric.loop();
   const double perPixel = camera.worldPerPixel(height);
@@ -321,14 +390,24 @@ Scene buildImpostorScene(const Fabric& fabric, const SceneOptions& options) {
   const Fabric tile(spec);
 
   Scene scene;
-  addLoopMeshes(scene, tile, options, tile.courses(), tile.wales());
-  // Bounds of the whole fabric: each mesh moved by loop (0, 0)'s and loop (m-1, n-1)'s offsets.
   const Vec3 first = fabric.spec().origin;
-  const Vec3 last = first + fabric.loopOffset(fabric.courses() - 1, fabric.wales() - 1);
-  scene.bounds = {};
-  for (const MeshBatch& batch : scene.meshes) {
-    const Bounds mesh = meshBounds(batch.mesh);
-    scene.bounds.add(Bounds{mesh.min + first, mesh.max + last});
+  if (options.detail == YarnDetail::Ply) {
+    // The tile's courses as plies, in the tile fabric's coordinates (its origin is the fabric's):
+    // the whole fabric reaches from the tile's lowest corner to its highest moved by the courses
+    // and wales the fabric has beyond the tile.
+    addPlyMeshes(scene, tile, options);
+    const Bounds all = scene.bounds;
+    const Vec3 beyond = fabric.loopOffset(fabric.courses() - tile.courses(), fabric.wales() - tile.wales());
+    scene.bounds = Bounds{all.min, all.max + beyond};
+  } else {
+    addLoopMeshes(scene, tile, options, tile.courses(), tile.wales());
+    // Bounds of the whole fabric: each mesh moved by loop (0, 0)'s and loop (m-1, n-1)'s offsets.
+    const Vec3 last = first + fabric.loopOffset(fabric.courses() - 1, fabric.wales() - 1);
+    scene.bounds = {};
+    for (const MeshBatch& batch : scene.meshes) {
+      const Bounds mesh = meshBounds(batch.mesh);
+      scene.bounds.add(Bounds{mesh.min + first, mesh.max + last});
+    }
   }
   Impostor impostor;
   impostor.tileOrigin = (first + fabric.loopOffset(courseMargin, waleMargin)).head<2>();
@@ -337,7 +416,50 @@ Scene buildImpostorScene(const Fabric& fabric, const SceneOptions& options) {
   impostor.min = scene.bounds.min.head<2>();
   impostor.max = scene.bounds.max.head<2>();
   scene.impostor = impostor;
+  scene.shadows = options.shadows;
   return scene;
+}
+
+// --- Level of detail across detail levels ------------------------------------------------------
+
+YarnDetail detailForPixels(const Fabric& fabric, YarnDetail asked, double worldPerPixel) {
+  if (!std::isfinite(worldPerPixel) || worldPerPixel <= 0.0) return asked;
+  double thinnest = fabric.loop().yarnDiameter;
+  for (const Yarn& y : fabric.yarns()) thinnest = std::min(thinnest, y.diameter);
+  // From the detail asked down to the tube, the first whose parts are wide enough.
+  // Fibres are drawn over the plies, so they need what plies need (a ribbon is widened to a pixel).
+  if (asked == YarnDetail::Ply || asked == YarnDetail::Fibre) {
+    const ResolvedYarn yarn = resolveYarnStructure(fabric.spec());
+    if (plyLayout(yarn.plies, thinnest).plyDiameter >= kPlyMinPixels * worldPerPixel)
+      return asked;
+  }
+  return YarnDetail::Tube;
+}
+
+DetailLevel chooseDetailLevel(const Fabric& fabric, const SceneOptions& options,
+                              const Camera& camera, int height, double cellPixels) {
+  DetailLevel level{options.detail, false, options.sweep};
+  if (options.view == View::Path) return {YarnDetail::Tube, false, options.sweep};
+  if (options.view == View::Yarn || !options.adaptiveDetail) return level;
+  if (options.impostor && options.view == View::Fabric &&
+      impostorApplies(fabric, camera, height, cellPixels)) {
+    level.impostor = true;  // the tile at the detail and sweep asked: it keeps the yarn's look
+    // Fibres a few hundredths of a pixel wide add nothing to a tile: its loops keep their plies.
+    if (level.detail == YarnDetail::Fibre) level.detail = YarnDetail::Ply;
+    return level;
+  }
+  const double perPixel = camera.worldPerPixel(height);
+  level.detail = detailForPixels(fabric, options.detail, perPixel);
+  level.sweep = levelOfDetail(fabric, options.sweep, perPixel);
+  return level;
+}
+
+Scene buildDetailScene(const Fabric& fabric, const SceneOptions& options, const DetailLevel& level,
+                       const Rgb& background) {
+  SceneOptions chosen = options;
+  chosen.detail = level.detail;
+  chosen.sweep = level.sweep;
+  return level.impostor ? buildImpostorScene(fabric, chosen) : buildScene(fabric, chosen, background);
 }
 
 View parseView(const std::string& text) {
@@ -346,6 +468,12 @@ View parseView(const std::string& text) {
   if (text == "path") return View::Path;
   if (text == "yarn") return View::Yarn;
   throw InvalidParameterError("view", "must be fabric, loop, path or yarn, got '" + text + "'");
+}
+
+bool parseOnOff(const std::string& field, const std::string& text) {
+  if (text == "on") return true;
+  if (text == "off") return false;
+  throw InvalidParameterError(field, "must be on or off, got '" + text + "'");
 }
 
 void validateYarnLength(double lengthMm) {
@@ -432,6 +560,7 @@ Scene buildScene(const Fabric& fabric, const SceneOptions& options, const Rgb& b
       if (fibres) detail::addFibreSets(scene, fabric, options);
       break;
   }
+  scene.shadows = options.shadows;
   return scene;
 }
 

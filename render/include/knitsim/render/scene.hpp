@@ -28,6 +28,10 @@ enum class View {
 //! "fabric", "loop", "path", "yarn" -> view. Throws InvalidParameterError("view", ...).
 [[nodiscard]] View parseView(const std::string& text);
 
+//! "on" / "off" -> true / false, for switches such as --shadows. Throws
+//! InvalidParameterError(field, ...) for anything else.
+[[nodiscard]] bool parseOnOff(const std::string& field, const std::string& text);
+
 struct SceneOptions {
   View view = View::Fabric;
   SweepOptions sweep;
@@ -39,12 +43,17 @@ struct SceneOptions {
   //! Impostor (impostorApplies); off: always the loop meshes.
   bool impostor = true;
   //! Ply: each ply its own tube (knitsim/surface/ply.hpp), where a ply is at least
-  //! kPlyMinPixels wide (OffscreenRenderer decides; buildScene draws what it is asked). Fibre:
+  //! kPlyMinPixels wide (chooseDetailLevel decides; buildScene draws what it is asked). Fibre:
   //! the plies and, over them, their fibres and hairs (knitsim/surface/fibre.hpp, Scene::fibres).
   YarnDetail detail = YarnDetail::Tube;
   double yarnLength = 5.0;  //!< mm, the yarn view's piece of yarn
   //! Yarn view: rings along the piece (0: about 3 pixels apart for a 1280-pixel-wide picture).
   int yarnRings = 0;
+  //! Yarns cast shadows from the key light on each other (a shadow map, Renderer).
+  bool shadows = true;
+  //! Ply detail and the yarn view: grooves between the fibres of each ply, a procedural normal
+  //! map along the fibres' helix (fibreGrooves).
+  bool fibreGrooves = true;
 };
 
 //! Plies narrower than this many pixels are drawn as one tube of the yarn's diameter.
@@ -65,6 +74,9 @@ struct MeshBatch {
   //! One per vertex: the unit direction along the yarn or ply, for the anisotropic (Kajiya-Kay)
   //! highlight of ply detail and the yarn view; empty, or zero at a vertex: the plain highlight.
   std::vector<Vec3f> tangents;
+  //! One per vertex: the phase of the fibre grooves, 2π per groove, constant along a fibre
+  //! (fibreGrooves); empty: no grooves.
+  std::vector<float> fibrePhase;
   std::vector<LoopInstance> instances;
 };
 
@@ -117,6 +129,7 @@ struct Scene {
   Bounds bounds;  //!< of everything drawn, yarn surfaces included
   //! Set: `meshes` are the loops around one periodic tile, drawn into a texture and repeated.
   std::optional<Impostor> impostor;
+  bool shadows = true;  //!< SceneOptions::shadows
 };
 
 //! Loops whose cell (W × C) is under this many pixels are drawn as an impostor.
@@ -151,8 +164,61 @@ void validateYarnLength(double lengthMm);
 
 //! The fabric view as an Impostor: the loop meshes of a small fabric (the periodic tile and
 //! enough courses and wales around it to cover it seen up to 60° off the normal) and the whole
-//! fabric's bounds. Throws InvalidParameterError from the sweep options.
+//! fabric's bounds. At ply detail the tile's yarns are plies (their phase does not repeat with the
+//! tile: a seam every tile, under a pixel at the sizes the impostor is drawn). Throws
+//! InvalidParameterError from the sweep options.
 [[nodiscard]] Scene buildImpostorScene(const Fabric& fabric, const SceneOptions& options);
+
+//! The fibres of a ply as its surface shows them, for the groove normal map.
+struct FibreGrooves {
+  int grooves = 0;  //!< around the ply: π·sqrt(fibres per ply / kFibrePacking), at least 6
+  //! Turns per mm of the fibres about the ply's own axis (on its rotation-minimising frames), signed:
+  //! + right-handed (Z). A single yarn: its twist. Plied: the singles' twist less what plying the
+  //! other way takes out, σs·Ts + σp·Tp·cos²αp per mm of ply.
+  double turnsPerMm = 0.0;
+};
+
+//! Fraction of a ply's section that is fibre (0.5 to 0.6 for spun yarns).
+inline constexpr double kFibrePacking = 0.6;
+
+//! The grooves of `fabric`'s yarn (its resolved structure) on a ply of `yarnDiameter`'s layout.
+[[nodiscard]] FibreGrooves fibreGrooves(const Fabric& fabric, double yarnDiameter);
+
+//! Per vertex of a sweepAlongFrames tube (one ply): N·(2π v − 2π T s) with v its place around the
+//! ring and s the arc length of its ring along the ply, 0 on the caps.
+[[nodiscard]] std::vector<float> fibreGroovePhase(const TriangleMesh& ply, const FibreGrooves& grooves);
+
+//! How a view is drawn at the camera's pixel size: the level of detail across the yarn's detail
+//! levels, the sweep's resolution and the impostor together.
+struct DetailLevel {
+  //! What the loops are drawn with (or the impostor's tile): the detail asked, or coarser where
+  //! its parts are too narrow (detailForPixels).
+  YarnDetail detail = YarnDetail::Tube;
+  bool impostor = false;  //!< one periodic tile, drawn at the detail and sweep asked
+  SweepOptions sweep;     //!< the loops' sweep after levelOfDetail; the tile's: as asked
+  friend bool operator==(const DetailLevel& a, const DetailLevel& b) {
+    return a.detail == b.detail && a.impostor == b.impostor &&
+           a.sweep.samplesPerLoop == b.sweep.samplesPerLoop && a.sweep.sides == b.sweep.sides;
+  }
+};
+
+//! The finest detail, no finer than `asked`, whose parts are wide enough at `worldPerPixel` (mm a
+//! pixel): plies at least kPlyMinPixels wide (the thinnest yarn's plies), else the tube.
+[[nodiscard]] YarnDetail detailForPixels(const Fabric& fabric, YarnDetail asked,
+                                         double worldPerPixel);
+
+//! The choice `knitsim render` makes for `camera` in an image `height` pixels high. With
+//! adaptiveDetail: the impostor where loops are under `cellPixels` (and options.impostor, the
+//! fabric view), its tile built from the asked detail so that it keeps the yarn's look; else
+//! detailForPixels at levelOfDetail's sweep. Without: exactly what is asked. The yarn and path
+//! views draw what is asked.
+[[nodiscard]] DetailLevel chooseDetailLevel(const Fabric& fabric, const SceneOptions& options,
+                                            const Camera& camera, int height,
+                                            double cellPixels = kImpostorCellPixels);
+
+//! The scene for a chosen level: buildScene or buildImpostorScene with its detail and sweep.
+[[nodiscard]] Scene buildDetailScene(const Fabric& fabric, const SceneOptions& options,
+                                     const DetailLevel& level, const Rgb& background);
 
 //! The colour a course's centreline gets in the path view: its yarn's colour, or black or white
 //! when that is too close to the background to be seen.
