@@ -23,6 +23,7 @@ add_library(knitsim_core
   src/stitch/stitch_pattern.cpp
   src/geometry/loop_model.cpp
   src/geometry/stitch_geometry.cpp
+  src/geometry/two_layer.cpp
   src/geometry/loop_length.cpp
   src/geometry/clearance.cpp
   src/mechanics/relax.cpp
@@ -47,6 +48,7 @@ target_sources(knitsim_core PRIVATE
   src/stitch/knitout/machine.cpp
   src/stitch/knitout/fabric_chart.cpp
   src/stitch/knitout/stitch_chart.cpp
+  src/stitch/knitout/layers.cpp
   src/stitch/knitout/writer.cpp)
 find_package(Threads REQUIRED)  # sweepFabric sweeps courses in parallel
 # LBFGS++ (header only, Debian liblbfgspp-dev) minimises the physical relaxation's energy; it is

@@ -106,6 +106,15 @@ target_compile_definitions(knitsim_knitout_tests PRIVATE
   KNITSIM_EXE="$<TARGET_FILE:knitsim>" KNITSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(knitsim_knitout_tests knitsim)
 gtest_discover_tests(knitsim_knitout_tests DISCOVERY_TIMEOUT 60)
+# Two-layer knitout fabrics: tubes from a generator and the interlock example, their geometry's
+# invariants, glTF export (assimp, the glTF-Validator) and the fabric commands as processes.
+add_executable(knitsim_knitout_layers_tests test_knitout_layers.cpp)
+target_link_libraries(knitsim_knitout_layers_tests PRIVATE
+  knitsim::core assimp::assimp GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_knitout_layers_tests PRIVATE
+  KNITSIM_EXE="$<TARGET_FILE:knitsim>" KNITSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(knitsim_knitout_layers_tests knitsim)
+gtest_discover_tests(knitsim_knitout_layers_tests DISCOVERY_TIMEOUT 60)
 # Fabric engineering: machine, outputs per relaxation state, constants files, plan, sweeps, and the
 # analyze --sweep and plan commands run as processes.
 add_executable(knitsim_engineering_tests test_engineering.cpp)

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "knitsim/errors.hpp"
+#include "knitsim/geometry/two_layer.hpp"
 
 namespace knitsim {
 
@@ -166,11 +167,33 @@ StitchPattern patternOf(const FabricSpec& spec) {
   return StitchPattern(spec.pattern, &colors, colorCount);
 }
 
+// What the two-layer geometry does not do yet, refused by the option that asks for it.
+void checkTwoLayer(const FabricSpec& spec) {
+  const std::string what = "the two-layer fabric of " + spec.knitoutFile;
+  if (spec.relax)
+    throw InvalidParameterError("relax", what + " is not relaxed yet: leave out --relax");
+  if (spec.colorwork)
+    throw InvalidParameterError("colorwork", what + " takes no colourwork: leave out --colorwork");
+  if (spec.wales != spec.twoLayer->cellsPerCourse())
+    throw InvalidParameterError("wales", what + " is drawn as knitted, " +
+                                             std::to_string(spec.twoLayer->cellsPerCourse()) +
+                                             " loops a course: leave out -n/--wales (got " +
+                                             std::to_string(spec.wales) + ")");
+  for (const Vec3& d : spec.dataPointDisplacements)
+    if (d != Vec3::Zero())
+      throw InvalidParameterError("data_point_displacements", what + " takes no displacements");
+}
+
 }  // namespace
 
 Fabric::Fabric(FabricSpec spec)
     : spec_((spec.validate(), std::move(spec))), pattern_(patternOf(spec_)) {
-  if (spec_.relaxesPhysically(pattern_.isJersey())) {
+  if (spec_.twoLayer) {
+    // Two layers: the paths come from the program's body, not from the chart's cells.
+    checkTwoLayer(spec_);
+    spec_.relaxedRepeat.reset();
+    paths_ = twoLayerCoursePaths(*spec_.twoLayer, spec_.loop, largestDiameter(spec_));
+  } else if (spec_.relaxesPhysically(pattern_.isJersey())) {
     relaxPhysically();
   } else {
     spec_.relaxedRepeat.reset();
@@ -391,7 +414,8 @@ std::vector<Vec3> Fabric::courseDataPoints(int course, int slot) const {
   const CoursePath& path = coursePath(course, slot);
   const Vec3 shift = courseOrigin(course);
   const long perRepeat = static_cast<long>(path.dataPoints.size());
-  const Vec3 drift(repeatWales() * spec_.loop.loopWidth, 0.0, 0.0);
+  // A two-layer course's period is its own span (zero for a round of a tube).
+  const Vec3 drift = spec_.twoLayer ? path.curve.drift() : Vec3(repeatWales() * spec_.loop.loopWidth, 0.0, 0.0);
   std::vector<Vec3> points;
   points.reserve(idx(long{kCellDataPoints} * wales() + 1));
   for (long k = 0; k <= long{kCellDataPoints} * wales(); ++k)

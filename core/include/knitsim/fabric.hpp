@@ -27,6 +27,8 @@
 
 namespace knitsim {
 
+struct TwoLayerBody;  // knitsim/geometry/two_layer.hpp
+
 //! A yarn as the renderer and the exporters see it.
 struct Yarn {
   Rgb color;
@@ -89,6 +91,10 @@ struct FabricSpec {
   std::string patternName = "jersey";  //!< the built-in's name; empty for a chart of rows
   std::string chartFile;               //!< where `pattern` was read from (--chart), if a file
   std::string knitoutFile;             //!< the knitout program `pattern` was read from, if one
+  //! A knitout program whose fabric has two layers (knitsim/stitch/knitout_layers.hpp): its body,
+  //! from which the yarn paths come (knitsim/geometry/two_layer.hpp); `pattern` is then its chart
+  //! of K and P in yarn order, and `wales` the loops of a course. Empty for every other fabric.
+  std::shared_ptr<const TwoLayerBody> twoLayer;
   std::optional<ColorChart> colorwork;  //!< single-bed jacquard; its digits index courseColors
   std::string colorworkFile;            //!< where it was read from
   int maxFloat = 5;  //!< floats longer than this many needles are reported (warnings)
@@ -149,7 +155,10 @@ class Fabric {
   // --- Stitches ----------------------------------------------------------------------------------
   [[nodiscard]] const StitchPattern& pattern() const noexcept { return pattern_; }
   //! True for plain jersey: one loop shape, one yarn a course.
-  [[nodiscard]] bool isJersey() const noexcept { return pattern_.isJersey(); }
+  [[nodiscard]] bool isJersey() const noexcept { return !spec_.twoLayer && pattern_.isJersey(); }
+  //! True for a two-layer knitout fabric: every course is one yarn through all its loops, a
+  //! closed curve for a round of a tube, and its repeat is the whole body.
+  [[nodiscard]] bool isTwoLayer() const noexcept { return spec_.twoLayer != nullptr; }
   [[nodiscard]] int repeatCourses() const noexcept { return pattern_.rows(); }
   [[nodiscard]] int repeatWales() const noexcept { return pattern_.columns(); }
   [[nodiscard]] const std::vector<Yarn>& yarns() const noexcept { return yarns_; }

@@ -5,6 +5,7 @@
 #include "knitsim/errors.hpp"
 #include "knitsim/stitch/knitout.hpp"
 #include "knitsim/stitch/knitout_chart.hpp"
+#include "knitsim/stitch/knitout_layers.hpp"
 
 namespace knitsim::detail {
 
@@ -24,6 +25,7 @@ void setPatternName(FabricSpec& spec, const std::string& name) {
   spec.patternName = name;
   spec.chartFile.clear();
   spec.knitoutFile.clear();
+  spec.twoLayer.reset();
 }
 
 }  // namespace
@@ -36,10 +38,29 @@ bool setStitchKeyFromText(FabricSpec& spec, std::string_view key, const std::str
     spec.patternName.clear();
     spec.chartFile = text;
     spec.knitoutFile.clear();
+    spec.twoLayer.reset();
   } else if (key == "knitout") {
     // The body of a single-layer program as the pattern; its size is the fabric's unless given,
     // and its gauge gives the needle pitch W unless W is given.
     const knitout::StitchGraph graph = knitout::loadKnitoutFile(text);
+    spec.twoLayer.reset();
+    if (graph.twoLayerLine() != 0) {
+      // Two layers: the body's loops in yarn order (knitsim/stitch/knitout_layers.hpp) give the
+      // geometry; the pattern is their chart, one cell a loop.
+      auto body = std::make_shared<const TwoLayerBody>(knitout::twoLayerBody(graph, text));
+      spec.pattern = twoLayerChart(*body);
+      if (spec.colorworkFile.empty()) spec.colorwork.reset();
+      spec.patternName.clear();
+      spec.chartFile.clear();
+      spec.knitoutFile = text;
+      if (!spec.explicitKeys.contains("courses")) spec.courses = static_cast<int>(body->courses.size());
+      if (!spec.explicitKeys.contains("wales")) spec.wales = body->cellsPerCourse();
+      if (graph.headers().gauge && *graph.headers().gauge > 0 && !spec.explicitKeys.contains("loop_width"))
+        spec.loop.loopWidth = 25.4 / *graph.headers().gauge;
+      spec.twoLayer = std::move(body);
+      spec.explicitKeys.insert(std::string(key));
+      return true;
+    }
     // The body is a whole fabric; its smallest repeat is what the geometry builds once.
     const StitchChart body = knitout::knitoutStitchChart(graph, text);
     spec.pattern = smallestRepeat(body);
@@ -90,6 +111,7 @@ bool setStitchKeyFromJson(FabricSpec& spec, std::string_view key, const json& va
     spec.pattern = chartFromRows(rows);
     spec.patternName.clear();
     spec.chartFile.clear();
+    spec.twoLayer.reset();
     spec.explicitKeys.insert("pattern");
     return true;
   }

@@ -141,6 +141,7 @@ struct Loop {
   bool shifted = false;       //!< moved to another needle index by a transfer
   bool dropped = false;       //!< left the needles by drop (not by being knitted through)
   int pass = 0;               //!< carriage pass it was made in
+  Direction direction = Direction::Plus;  //!< the direction of the operation that made it
   //! Courses begun when it left its needle index by a drop or a transfer to another index
   //! (-1: it stayed, until knitted through or to the end).
   int heldUntil = -1;

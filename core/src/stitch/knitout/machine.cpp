@@ -230,6 +230,7 @@ int Machine::formLoop(const Operation& op, LoopKind kind, Reader& reader) {
   loop.stitch = stitch_;
   loop.castOn = !ns.everHeld;
   loop.pass = passCount_;
+  loop.direction = op.direction;
   if (kind == LoopKind::Tuck) {
     ns.loops.push_back(loop.id);
   } else {

@@ -1,0 +1,81 @@
+#pragma once
+// Yarn centrelines of fabrics with two layers: loops on the front needle bed and loops on the back
+// bed of the same needle indices (a circular tube, interlock, full rib). The single-layer path
+// (stitch_geometry.hpp) lays a course cell by cell on one sinker plane; here each loop keeps the
+// bed it was made on:
+// - a front-bed loop is Table I's knit cell moved to +zs (seen from +z it is a knit);
+// - a back-bed loop is the knit cell mirrored in z, moved to -zs (a knit seen from -z);
+// - a loop made right to left is its cell mirrored in x (Table I is symmetric, so only the order
+//   along the yarn changes);
+// - between neighbours on one bed the yarn stays on its layer; where it goes over to the other
+//   bed (interlock, rib, the edges of a tube) it crosses z = 0 at the sinker point the two loops
+//   share: at the edges of a tube that point is the column's outer edge, and the yarn turns there
+//   from one layer to the other.
+// Each course is then ONE periodic cubic curve through its cells' points, as in coursePaths: with
+// drift zero for a round of a tube (a closed yarn, C² all round), and with the course's own span
+// otherwise. docs/knitout.md ("Two-layer fabrics") says what is approximate.
+
+#include <string>
+#include <vector>
+
+#include "knitsim/geometry/stitch_geometry.hpp"
+#include "knitsim/stitch/chart.hpp"
+
+namespace knitsim {
+
+//! One loop of a two-layer fabric, in the order its course's yarn makes it.
+struct LayerLoop {
+  int loop = 0;            //!< the stitch graph's loop id
+  bool back = false;       //!< made on the back bed
+  int column = 0;          //!< needle index minus the body's lowest needle index
+  int direction = 1;       //!< +1 made left to right (increasing needles), -1 right to left
+  StitchType type = StitchType::Knit;  //!< Knit (a knit or split) or Tuck
+  int held = 0;            //!< courses its needle holds it before the loop pulled through it
+  //! Where the loop sits across its column: 0 the whole column; 1 or 2 the first or second half
+  //! (in its direction) when the course makes loops on both beds of one needle index (full rib).
+  int half = 0;
+};
+
+//! One course: one carrier's yarn, one or two carriage passes.
+struct LayerCourse {
+  std::vector<LayerLoop> loops;
+  bool closed = false;  //!< a round of a tube: the front pass and the back pass back, one yarn
+  long line = 0;        //!< line of its first loop
+};
+
+//! The body of a two-layer program (its cast-on and bind-off courses left out), what the
+//! geometry needs and nothing of the loop dimensions: those come with LoopParameters.
+struct TwoLayerBody {
+  std::string source;
+  int columns = 0;                  //!< needle indices the body spans
+  std::vector<LayerCourse> courses;
+  long graphLoops = 0;              //!< loops of the whole program
+  int castOnCourses = 0, bindOffCourses = 0;  //!< the program's courses left out
+  long twoLayerLine = 0;            //!< where the second layer starts
+
+  //! Loops per course (the same for every course; twoLayerBody checks it).
+  [[nodiscard]] int cellsPerCourse() const {
+    return courses.empty() ? 0 : static_cast<int>(courses.front().loops.size());
+  }
+  [[nodiscard]] long loopCount() const;
+};
+
+//! The body as a chart of courses × cells in yarn order: K a front-bed loop, P a back-bed loop
+//! (a knit seen from behind), T a tuck. It is what Fabric::stitch reports; the geometry does not
+//! read it.
+[[nodiscard]] StitchChart twoLayerChart(const TwoLayerBody& body);
+
+//! How far each layer's sinker plane lies from z = 0 (zs above), for yarns of diameter d: for a
+//! tube 0.6·d (the centrelines of the layers' facing sides 1.2·d apart, so that the two layers
+//! clear each other), for interlocked layers d/2.
+[[nodiscard]] double layerOffset(const TwoLayerBody& body, double yarnDiameter);
+
+//! Every course's yarn (one slot each), in course coordinates: P0 of column 0 at x = 0, the
+//! course's sinker line at y = 0. Cell k of course i is its k-th loop; the curve's period is the
+//! whole course. Throws InvalidParameterError("knitout") when two data points coincide.
+//! `yarnDiameter` is the largest of the fabric's yarns (it sets zs).
+[[nodiscard]] std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& body,
+                                                                       const LoopParameters& loop,
+                                                                       double yarnDiameter);
+
+}  // namespace knitsim

@@ -1,0 +1,167 @@
+// The body of a two-layer knitout fabric: the loops of the stitch graph grouped into courses of
+// one yarn, in the order the yarn makes them.
+
+#include <algorithm>
+#include <limits>
+#include <map>
+
+#include "knitsim/errors.hpp"
+#include "knitsim/fabric.hpp"
+#include "knitsim/stitch/knitout_layers.hpp"
+
+namespace knitsim::knitout {
+
+namespace {
+
+size_t at(long i) { return static_cast<size_t>(i); }
+
+struct Pass {
+  std::vector<int> loops;  // ids in the order made
+  int course = 0;
+};
+
+bool singleBed(const StitchGraph& g, const Pass& p, Bed& bed) {
+  bed = g.loops()[at(p.loops.front())].needle.bed;
+  for (const int id : p.loops)
+    if (g.loops()[at(id)].needle.bed != bed) return false;
+  return true;
+}
+
+}  // namespace
+
+TwoLayerBody twoLayerBody(const StitchGraph& graph, const std::string& source) {
+  const auto& loops = graph.loops();
+  if (loops.empty()) throw ChartError(source + ": no fabric: the program makes no loops");
+  const auto lineOf = [&](int id) { return std::to_string(loops[at(id)].line); };
+
+  // Cast-on and chain bind-off courses, as the chart of a single-layer program finds them.
+  const int courses = graph.courses();
+  std::vector<char> allCastOn(at(courses), 1), allBindOff(at(courses), 1);
+  std::map<int, int> passSize;
+  for (const Loop& l : loops) ++passSize[l.pass];
+  for (const Loop& l : loops) {
+    if (!l.castOn) allCastOn[at(l.course)] = 0;
+    const bool bindOff = l.kind == LoopKind::Knit && passSize[l.pass] == 1 && l.parents.size() >= 2 &&
+                         std::any_of(l.parents.begin(), l.parents.end(),
+                                     [&](int p) { return loops[at(p)].shifted; });
+    if (!bindOff) allBindOff[at(l.course)] = 0;
+  }
+  TwoLayerBody body;
+  body.source = source;
+  body.graphLoops = static_cast<long>(loops.size());
+  body.twoLayerLine = graph.twoLayerLine();
+  while (body.castOnCourses < courses && allCastOn[at(body.castOnCourses)]) ++body.castOnCourses;
+  while (body.bindOffCourses < courses - body.castOnCourses &&
+         allBindOff[at(courses - 1 - body.bindOffCourses)])
+    ++body.bindOffCourses;
+  const int first = body.castOnCourses, end = courses - body.bindOffCourses;
+  if (first >= end)
+    throw ChartError(source + ": no fabric: the program knits no courses past its cast-on");
+
+  // The body's passes, one per course.
+  std::map<int, Pass> passes;  // by pass number
+  for (const Loop& l : loops)
+    if (l.course >= first && l.course < end) {
+      Pass& p = passes[l.pass];
+      p.loops.push_back(l.id);
+      p.course = l.course;
+    }
+  std::vector<const Pass*> byCourse(at(end - first), nullptr);
+  for (const auto& [number, p] : passes) {
+    const Pass*& slot = byCourse[at(p.course - first)];
+    if (slot != nullptr)
+      throw ChartError(source + ":" + lineOf(p.loops.front()) + ": course " + std::to_string(p.course) +
+                       " is knitted in more than one carriage pass (the first at line " +
+                       lineOf(slot->loops.front()) +
+                       "): the two-layer geometry draws one yarn a course (no two-layer colourwork)");
+    slot = &p;
+  }
+
+  // Courses of the geometry: one pass, or a tube's round of two.
+  std::vector<int> rowOf(loops.size(), -1);
+  std::int64_t lowest = std::numeric_limits<std::int64_t>::max();
+  for (int c = first; c < end;) {
+    const Pass* p = byCourse[at(c - first)];
+    if (p == nullptr) {
+      ++c;  // a course number no pass took (the rules of courses can skip one)
+      continue;
+    }
+    LayerCourse course;
+    course.line = loops[at(p->loops.front())].line;
+    std::vector<int> ids = p->loops;
+    const Pass* q = c + 1 < end ? byCourse[at(c + 1 - first)] : nullptr;
+    Bed bp{}, bq{};
+    if (q != nullptr && singleBed(graph, *p, bp) && singleBed(graph, *q, bq) && bp != bq) {
+      const Loop& last = loops[at(p->loops.back())];
+      const Loop& next = loops[at(q->loops.front())];
+      if (last.carriers == next.carriers && last.direction != next.direction &&
+          last.needle.index == next.needle.index) {
+        ids.insert(ids.end(), q->loops.begin(), q->loops.end());
+        course.closed = true;
+      }
+    }
+    c += course.closed ? 2 : 1;
+    const int row = static_cast<int>(body.courses.size());
+    for (const int id : ids) {
+      const Loop& l = loops[at(id)];
+      rowOf[at(id)] = row;
+      lowest = std::min(lowest, l.needle.index);
+      LayerLoop ll;
+      ll.loop = id;
+      ll.back = l.needle.bed == Bed::Back;
+      ll.direction = static_cast<int>(l.direction);
+      ll.type = l.kind == LoopKind::Tuck ? StitchType::Tuck : StitchType::Knit;
+      course.loops.push_back(ll);
+    }
+    body.courses.push_back(std::move(course));
+  }
+  if (body.courses.size() > static_cast<size_t>(kMaxCourses))
+    throw ChartError(source + ": no fabric: " + std::to_string(body.courses.size()) +
+                     " courses; a fabric has at most " + std::to_string(kMaxCourses));
+
+  // The loop pulled through each loop on its needle index: how long the needle held it.
+  std::vector<int> child(loops.size(), -1);
+  for (const Loop& l : loops)
+    for (const int p : l.parents)
+      if (loops[at(p)].needle.index == l.needle.index && child[at(p)] < 0) child[at(p)] = l.id;
+
+  std::int64_t highest = lowest;
+  for (LayerCourse& course : body.courses) {
+    // An open course that knits both beds of one needle index (full rib) gives each loop half the
+    // column, in the order made; a tube's round has both beds of every index, one per layer.
+    std::map<std::int64_t, int> onIndex;
+    if (!course.closed)
+      for (const LayerLoop& ll : course.loops) ++onIndex[loops[at(ll.loop)].needle.index];
+    std::map<std::int64_t, int> seen;
+    for (LayerLoop& ll : course.loops) {
+      const Loop& l = loops[at(ll.loop)];
+      const std::int64_t column = l.needle.index - lowest;
+      highest = std::max(highest, l.needle.index);
+      if (column > kMaxWales)
+        throw ChartError(source + ":" + std::to_string(l.line) + ": no fabric: it spans more than " +
+                         std::to_string(kMaxWales) + " needles");
+      ll.column = static_cast<int>(column);
+      if (!course.closed && onIndex[l.needle.index] > 1) ll.half = std::min(2, ++seen[l.needle.index]);
+      const int c = child[at(ll.loop)];
+      const int childRow = c >= 0 ? rowOf[at(c)] : -1;
+      const int row = rowOf[at(ll.loop)];
+      ll.held = childRow > row ? childRow - row - 1 : 0;
+    }
+  }
+  body.columns = static_cast<int>(highest - lowest + 1);
+
+  const size_t cells = body.courses.front().loops.size();
+  for (size_t i = 1; i < body.courses.size(); ++i)
+    if (body.courses[i].loops.size() != cells)
+      throw ChartError(source + ":" + std::to_string(body.courses[i].line) + ": course " +
+                       std::to_string(i) + " of the body makes " +
+                       std::to_string(body.courses[i].loops.size()) + " loops, course 0 " +
+                       std::to_string(cells) +
+                       ": the two-layer geometry draws courses of equal length (no shaping)");
+  if (cells > static_cast<size_t>(kMaxWales))
+    throw ChartError(source + ": no fabric: " + std::to_string(cells) + " loops a course; at most " +
+                     std::to_string(kMaxWales));
+  return body;
+}
+
+}  // namespace knitsim::knitout

@@ -1,0 +1,440 @@
+// Two-layer knitout fabrics (docs/knitout.md, "Two-layer fabrics"): circular tubes written by a
+// small generator and the interlock example program, checked by invariants of their geometry:
+// - every loop's legs cross its parent's head, in front of it (+z) for a front-bed loop and
+//   behind it for a back-bed loop (a knit seen from -z), in the xy projection;
+// - each round of a tube is one closed yarn, C² all round, its wrap included;
+// - yarns of different courses, and the two layers of one round, keep a clearance of at least
+//   kClearanceFraction·d between centrelines (the single-layer jersey of the paper's Table I keeps
+//   0.9·d at the default loop);
+// - the geometry has one cell per loop of the program's body, and nothing else;
+// - the fabric exports to glTF that the Khronos validator accepts and assimp reads back, and the
+//   commands refuse what the two-layer path does not do yet with exit 2.
+
+#include <gtest/gtest.h>
+
+#include <assimp/Importer.hpp>
+#include <assimp/scene.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include "knitsim/errors.hpp"
+#include "knitsim/fabric.hpp"
+#include "knitsim/geometry/two_layer.hpp"
+#include "knitsim/io/export.hpp"
+#include "knitsim/machine/machine_settings.hpp"
+#include "knitsim/spec/spec.hpp"
+#include "knitsim/stitch/knitout.hpp"
+#include "knitsim/stitch/knitout_layers.hpp"
+#include "knitsim/surface/sweep.hpp"
+#include "process.hpp"
+#include "test_support.hpp"
+
+namespace knitsim {
+namespace {
+
+namespace fs = std::filesystem;
+using test::kOptimizedBuild;
+using test::testSeed;
+
+constexpr double kClearanceFraction = 0.5;
+
+const fs::path kData = fs::path(KNITSIM_SOURCE_DIR) / "tests" / "data" / "knitout";
+
+class TempDir {
+ public:
+  TempDir()
+      : path_(fs::temp_directory_path() /
+              ("knitsim_layers_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++))) {
+    fs::create_directories(path_);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  [[nodiscard]] const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+  static inline int counter_ = 0;
+};
+
+// A circular tube on needles 1..n of both beds: a knit cast-on (front left to right, back right to
+// left), then `rounds` rounds the same way, then the carrier out.
+std::string tubeProgram(int needles, int rounds, bool startOnBack = false) {
+  std::ostringstream k;
+  k << ";!knitout-2\n;;Carriers: 1 2 3 4 5 6 7 8 9 10\n;;Gauge: 15\ninhook 3\n";
+  const auto pass = [&](bool back) {
+    if (!back)
+      for (int j = 1; j <= needles; ++j) k << "knit + f" << j << " 3\n";
+    else
+      for (int j = needles; j >= 1; --j) k << "knit - b" << j << " 3\n";
+  };
+  const bool firstBack = startOnBack;
+  pass(firstBack);
+  k << "releasehook 3\n";
+  pass(!firstBack);
+  for (int r = 0; r < rounds; ++r) {
+    pass(firstBack);
+    pass(!firstBack);
+  }
+  k << "outhook 3\n";
+  return k.str();
+}
+
+fs::path writeProgram(const TempDir& dir, const std::string& name, const std::string& text) {
+  const fs::path p = dir.path() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+Fabric knitoutFabric(const fs::path& program, FabricSpec spec = {}) {
+  setSpecField(spec, "knitout", program.string());
+  return Fabric(resolveFabricSpec(spec));
+}
+
+// Where each loop of the body is drawn: (course, cell).
+struct Cell {
+  int course = -1, cell = -1;
+};
+std::vector<Cell> cellsOf(const TwoLayerBody& body, size_t loops) {
+  std::vector<Cell> out(loops);
+  for (size_t i = 0; i < body.courses.size(); ++i)
+    for (size_t k = 0; k < body.courses[i].loops.size(); ++k)
+      out[static_cast<size_t>(body.courses[i].loops[k].loop)] = {static_cast<int>(i), static_cast<int>(k)};
+  return out;
+}
+
+struct Stretch {
+  std::vector<Vec3> points;
+};
+Stretch sample(const Fabric& f, int course, double u0, double u1, int samples) {
+  Stretch s;
+  for (int k = 0; k <= samples; ++k) s.points.push_back(f.coursePoint(course, u0 + (u1 - u0) * k / samples));
+  return s;
+}
+
+// Heights of a and b where they cross in the xy projection.
+std::vector<std::pair<double, double>> crossings(const Stretch& a, const Stretch& b) {
+  std::vector<std::pair<double, double>> out;
+  for (size_t i = 0; i + 1 < a.points.size(); ++i) {
+    const Vec2 p = a.points[i].head<2>(), r = a.points[i + 1].head<2>() - p;
+    for (size_t j = 0; j + 1 < b.points.size(); ++j) {
+      const Vec2 q = b.points[j].head<2>(), s = b.points[j + 1].head<2>() - q;
+      const double den = r.x() * s.y() - r.y() * s.x();
+      if (std::abs(den) < 1e-15) continue;
+      const Vec2 qp = q - p;
+      const double t = (qp.x() * s.y() - qp.y() * s.x()) / den;
+      const double v = (qp.x() * r.y() - qp.y() * r.x()) / den;
+      if (t < 0.0 || t >= 1.0 || v < 0.0 || v >= 1.0) continue;
+      out.emplace_back(a.points[i].z() + t * (a.points[i + 1].z() - a.points[i].z()),
+                       b.points[j].z() + v * (b.points[j + 1].z() - b.points[j].z()));
+    }
+  }
+  return out;
+}
+
+// The head of the loop in cell (course, cell): the part of its cell within 0.2126·H of its top.
+Stretch headOf(const Fabric& f, int course, int cell) {
+  constexpr int kSteps = 400;
+  double top = -1e300;
+  for (int k = 0; k <= kSteps; ++k) top = std::max(top, f.coursePoint(course, cell + double(k) / kSteps).y());
+  const double below = top - (1.0 - 0.7874) * f.loop().loopHeight;
+  double first = cell + 1.0, last = cell;
+  for (int k = 0; k <= kSteps; ++k) {
+    const double u = cell + double(k) / kSteps;
+    if (f.coursePoint(course, u).y() >= below) first = std::min(first, u), last = std::max(last, u);
+  }
+  return sample(f, course, first, last, 80);
+}
+
+// Every loop whose parent on its needle is drawn too: its legs cross the parent's head (at least
+// twice) on the side its bed requires. Returns the crossings checked.
+int checkLegsThroughHeads(const Fabric& f, const knitout::StitchGraph& graph, const std::string& what) {
+  const TwoLayerBody& body = *f.spec().twoLayer;
+  const auto cells = cellsOf(body, graph.loops().size());
+  int checked = 0;
+  for (const LayerCourse& course : body.courses) {
+    for (const LayerLoop& l : course.loops) {
+      const knitout::Loop& loop = graph.loops()[static_cast<size_t>(l.loop)];
+      const Cell here = cells[static_cast<size_t>(l.loop)];
+      if (here.course >= f.courses()) continue;
+      for (const int p : loop.parents) {
+        const Cell parent = cells[static_cast<size_t>(p)];
+        if (parent.course < 0 || parent.course >= f.courses()) continue;  // the cast-on: not drawn
+        const Stretch legs = sample(f, here.course, here.cell, here.cell + 1, 160);
+        const Stretch head = headOf(f, parent.course, parent.cell);
+        const auto xs = crossings(legs, head);
+        EXPECT_GE(xs.size(), 2u) << what << ": the legs of loop " << l.loop << " (line " << loop.line
+                                 << ") should cross the head of loop " << p;
+        for (const auto& [za, zb] : xs) {
+          ++checked;
+          if (!l.back)
+            EXPECT_GT(za, zb) << what << ": front-bed loop " << l.loop << " (line " << loop.line
+                              << ") lies behind the head of its parent " << p;
+          else
+            EXPECT_LT(za, zb) << what << ": back-bed loop " << l.loop << " (line " << loop.line
+                              << ") lies in front of the head of its parent " << p;
+        }
+      }
+    }
+  }
+  return checked;
+}
+
+// C² at every data parameter of every course, and for a closed course across the wrap: the curve
+// at u = 0 and at u = n agree to the second derivative.
+void checkC2(const Fabric& f, bool closed, const std::string& what) {
+  for (int i = 0; i < f.courses(); ++i) {
+    const NurbsCurve c = f.courseCurve(i);
+    const auto params = f.courseDataParameters(i);
+    for (size_t k = 1; k + 1 < params.size(); ++k) {
+      const auto l = c.derivatives(params[k], 2, KnotSide::Left);
+      const auto r = c.derivatives(params[k], 2, KnotSide::Right);
+      for (size_t order = 0; order <= 2; ++order)
+        ASSERT_LT((l[order] - r[order]).norm(), 1e-9 * (1.0 + r[order].norm()))
+            << what << ": course " << i << " derivative " << order << " jumps at u " << params[k];
+    }
+    const auto points = f.courseDataPoints(i);
+    for (size_t k = 0; k < params.size(); k += 5)
+      ASSERT_LT((c.point(params[k]) - points[k]).norm(), 1e-9) << what << ": course " << i;
+    if (!closed) continue;
+    EXPECT_EQ(f.coursePath(i).curve.drift(), Vec3::Zero()) << what << ": course " << i;
+    const auto a = c.derivatives(0.0, 2, KnotSide::Right);
+    const auto b = c.derivatives(static_cast<double>(f.wales()), 2, KnotSide::Left);
+    for (size_t order = 0; order <= 2; ++order)
+      EXPECT_LT((a[order] - b[order]).norm(), 1e-9 * (1.0 + a[order].norm()))
+          << what << ": course " << i << " does not close with C2 (derivative " << order << ")";
+  }
+}
+
+// The least distance between centrelines of different courses, and between the two layers of one
+// course (cells on different beds that are not neighbours along the yarn), as a lower bound: the
+// least distance between samples less half the longest step between samples.
+double clearance(const Fabric& f, int samplesPerCell) {
+  const TwoLayerBody& body = *f.spec().twoLayer;
+  const int n = f.wales();
+  struct Sample {
+    Vec3 p;
+    int cell;
+  };
+  std::vector<std::vector<Sample>> courses(static_cast<size_t>(f.courses()));
+  double step = 0.0;
+  for (int i = 0; i < f.courses(); ++i) {
+    for (int k = 0; k <= n * samplesPerCell; ++k) {
+      const double u = static_cast<double>(k) / samplesPerCell;
+      courses[static_cast<size_t>(i)].push_back({f.coursePoint(i, u), std::min(n - 1, k / samplesPerCell)});
+      if (k > 0)
+        step = std::max(step, (courses[static_cast<size_t>(i)][static_cast<size_t>(k)].p -
+                               courses[static_cast<size_t>(i)][static_cast<size_t>(k - 1)].p).norm());
+    }
+  }
+  const auto& rows = body.courses;
+  double best = std::numeric_limits<double>::infinity();
+  const double reach = f.loop().loopHeight + 4.0 * f.loop().courseSpacing;
+  for (int i = 0; i < f.courses(); ++i) {
+    const auto& loopsI = rows[static_cast<size_t>(i % static_cast<int>(rows.size()))].loops;
+    for (int j = i; j < f.courses(); ++j) {
+      if ((j - i) * f.loop().courseSpacing > reach) break;
+      for (const Sample& a : courses[static_cast<size_t>(i)])
+        for (const Sample& b : courses[static_cast<size_t>(j)]) {
+          if (j == i) {
+            // One course: its two layers only, away from the turns between them.
+            const int gap = std::abs(a.cell - b.cell);
+            if (std::min(gap, n - gap) <= 1) continue;
+            if (loopsI[static_cast<size_t>(a.cell)].back == loopsI[static_cast<size_t>(b.cell)].back) continue;
+          }
+          best = std::min(best, (a.p - b.p).norm());
+        }
+    }
+  }
+  return best - 0.5 * step;
+}
+
+TEST(KnitoutLayers, TubeRoundsAreClosedC2YarnsWithLegsThroughHeads) {
+  std::mt19937 rng(testSeed(31));
+  TempDir dir;
+  const int trials = kOptimizedBuild ? 6 : 2;
+  for (int trial = 0; trial < trials; ++trial) {
+    const int needles = std::uniform_int_distribution<int>(3, kOptimizedBuild ? 9 : 5)(rng);
+    const int rounds = std::uniform_int_distribution<int>(2, kOptimizedBuild ? 6 : 3)(rng);
+    const bool startOnBack = trial % 3 == 2;
+    const std::string what = "tube of " + std::to_string(needles) + " needles, " +
+                             std::to_string(rounds) + " rounds" + (startOnBack ? ", back first" : "");
+    const fs::path program = writeProgram(dir, "tube.k", tubeProgram(needles, rounds, startOnBack));
+    const knitout::StitchGraph graph = knitout::loadKnitoutFile(program);
+    ASSERT_NE(graph.twoLayerLine(), 0) << what;
+    FabricSpec spec;
+    spec.loop = test::randomLoop(rng);
+    spec.explicitKeys.insert("loop_width");
+    const Fabric f = knitoutFabric(program, spec);
+    ASSERT_TRUE(f.isTwoLayer()) << what;
+    // One round a course, 2n loops in it: n on each bed, nothing else drawn.
+    EXPECT_EQ(f.courses(), rounds) << what;
+    EXPECT_EQ(f.wales(), 2 * needles) << what;
+    const TwoLayerBody& body = *f.spec().twoLayer;
+    long bodyLoops = 0;
+    for (const knitout::Loop& l : graph.loops()) bodyLoops += l.castOn ? 0 : 1;
+    EXPECT_EQ(f.loopCount(), bodyLoops) << what;
+    EXPECT_EQ(body.loopCount(), bodyLoops) << what;
+    for (const LayerCourse& c : body.courses) {
+      EXPECT_TRUE(c.closed) << what;
+      int back = 0;
+      for (const LayerLoop& l : c.loops) back += l.back ? 1 : 0;
+      EXPECT_EQ(back, needles) << what;
+    }
+    checkC2(f, true, what);
+    const int heads = checkLegsThroughHeads(f, graph, what);
+    EXPECT_GE(heads, 2 * 2 * needles * (rounds - 1)) << what;
+    // The technical face outside: the front layer in front, the back layer behind.
+    for (int i = 0; i < f.courses(); ++i)
+      for (int k = 0; k < f.wales(); ++k) {
+        const Vec3 leg = f.coursePoint(i, k + 0.25);
+        if (body.courses[static_cast<size_t>(i)].loops[static_cast<size_t>(k)].back)
+          EXPECT_LT(leg.z(), -f.loop().yarnDiameter / 2) << what << " course " << i << " cell " << k;
+        else
+          EXPECT_GT(leg.z(), f.loop().yarnDiameter / 2) << what << " course " << i << " cell " << k;
+      }
+    const double gap = clearance(f, kOptimizedBuild ? 64 : 24);
+    EXPECT_GE(gap, kClearanceFraction * f.loop().yarnDiameter)
+        << what << ", " << spec.loop.loopWidth << " x " << f.loop().loopHeight << ", d "
+        << f.loop().yarnDiameter;
+  }
+}
+
+TEST(KnitoutLayers, InterlockLoopsPassThroughTheirParentsOnTheirBedsSide) {
+  const fs::path program = kData / "ke-interlock.k";
+  const knitout::StitchGraph graph = knitout::loadKnitoutFile(program);
+  FabricSpec spec;
+  if (!kOptimizedBuild) {
+    spec.courses = 6;
+    spec.explicitKeys.insert("courses");
+  }
+  const Fabric f = knitoutFabric(program, spec);
+  ASSERT_TRUE(f.isTwoLayer());
+  const TwoLayerBody& body = *f.spec().twoLayer;
+  // 1200 loops: two cast-on courses of 30 (every needle's first loop), then 38 courses of 30.
+  EXPECT_EQ(body.castOnCourses, 2);
+  EXPECT_EQ(static_cast<int>(body.courses.size()), 38);
+  EXPECT_EQ(f.wales(), 30);
+  EXPECT_EQ(body.loopCount() + 60, static_cast<long>(graph.loops().size()));
+  if (kOptimizedBuild) EXPECT_EQ(f.loopCount(), body.loopCount());
+  for (const LayerCourse& c : body.courses) {
+    EXPECT_FALSE(c.closed);
+    int back = 0;
+    for (const LayerLoop& l : c.loops) {
+      back += l.back ? 1 : 0;
+      // A needle knits every other course: its loop is held through the course between.
+      if (&c != &body.courses.back()) {
+        EXPECT_EQ(l.held, 1) << "loop " << l.loop;
+      }
+    }
+    EXPECT_EQ(back, 15);
+  }
+  checkC2(f, false, "interlock");
+  const int heads = checkLegsThroughHeads(f, graph, "interlock");
+  EXPECT_GE(heads, 2 * 30 * (f.courses() - 2));
+  // The faces: seen from +z the front-bed loops, from -z the back-bed loops.
+  for (int i = 0; i < f.courses(); ++i)
+    for (int k = 0; k < f.wales(); ++k) {
+      const double z = f.coursePoint(i, k + 0.25).z();
+      if (body.courses[static_cast<size_t>(i)].loops[static_cast<size_t>(k)].back)
+        EXPECT_LT(z, 0.0) << "course " << i << " cell " << k;
+      else
+        EXPECT_GT(z, 0.0) << "course " << i << " cell " << k;
+    }
+  // Clearance over a window of courses (all of them in the optimised build).
+  FabricSpec few;
+  few.courses = kOptimizedBuild ? 12 : 5;
+  few.explicitKeys.insert("courses");
+  const Fabric window = knitoutFabric(program, few);
+  const double gap = clearance(window, kOptimizedBuild ? 48 : 16);
+  EXPECT_GE(gap, kClearanceFraction * window.loop().yarnDiameter) << "interlock";
+}
+
+TEST(KnitoutLayers, ExportsValidGltfThatReadsBack) {
+  TempDir dir;
+  const fs::path tube = writeProgram(dir, "tube.k", tubeProgram(4, 3));
+  for (const fs::path& program : {tube, kData / "ke-interlock.k"}) {
+    FabricSpec spec;
+    spec.courses = kOptimizedBuild ? 8 : 3;
+    spec.explicitKeys.insert("courses");
+    const Fabric f = knitoutFabric(program, spec);
+    SweepOptions options;
+    options.samplesPerLoop = 12;
+    options.sides = 6;
+    const fs::path out = dir.path() / (program.stem().string() + ".glb");
+    exportFabric(f, options, out);
+    Assimp::Importer importer;
+    const aiScene* scene = importer.ReadFile(out.string(), 0);
+    ASSERT_NE(scene, nullptr) << importer.GetErrorString();
+    size_t vertices = 0;
+    for (unsigned k = 0; k < scene->mNumMeshes; ++k) vertices += scene->mMeshes[k]->mNumVertices;
+    // Every course is swept: at least one ring of `sides` vertices per sample of every loop.
+    EXPECT_GE(vertices, static_cast<size_t>(f.loopCount()) * 12 * 6) << program;
+    const auto r = test::runCommand("node '" + std::string(KNITSIM_SOURCE_DIR) +
+                                    "/tools/gltf-validator/validate.mjs' '" + out.string() + "'");
+    ASSERT_EQ(r.exitCode, 0) << "glTF-Validator on " << out << ": " << r.err << r.out.substr(0, 2000);
+    const nlohmann::json report = nlohmann::json::parse(r.out);
+    EXPECT_EQ(report["issues"]["numErrors"], 0) << report.dump(1);
+    EXPECT_GT(report["info"]["totalVertexCount"].get<int>(), 0);
+  }
+}
+
+TEST(KnitoutLayers, CommandsDrawTwoLayersAndRefuseWhatTheyCannot) {
+  TempDir dir;
+  const std::string exe = KNITSIM_EXE;
+  const std::string interlock = (kData / "ke-interlock.k").string();
+  const fs::path glb = dir.path() / "interlock.glb";
+  auto r = test::runCommand(exe + " export '" + glb.string() + "' --knitout '" + interlock +
+                            "' --samples-per-loop 8 --sides 6");
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(fs::exists(glb));
+  r = test::runCommand(exe + " analyze --json --knitout '" + interlock + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_GT(nlohmann::json::parse(r.out)["loop_length_mm"].get<double>(), 0.0);
+  // Still no chart: a chart is one layer.
+  r = test::runCommand(exe + " chart '" + interlock + "'");
+  EXPECT_EQ(r.exitCode, 2);
+  // What the two-layer path does not do: one line naming the option, exit 2, no file.
+  const fs::path none = dir.path() / "none.glb";
+  for (const auto& [args, field] :
+       std::vector<std::pair<std::string, std::string>>{{"--relax", "relax"},
+                                                        {"--relax=physical", "relax"},
+                                                        {"-n 7", "wales"}}) {
+    r = test::runCommand(exe + " export '" + none.string() + "' --knitout '" + interlock + "' " + args);
+    EXPECT_EQ(r.exitCode, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(field + ":"), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(none)) << args;
+  }
+}
+
+TEST(KnitoutLayers, BodiesThatCannotBeLaidOutAreChartErrors) {
+  // Shaping: the second round has one needle fewer on the back.
+  std::string text = tubeProgram(4, 2);
+  const std::string lastBack = "knit - b1 3\nouthook";
+  const size_t cut = text.rfind(lastBack);
+  ASSERT_NE(cut, std::string::npos);
+  text.replace(cut, lastBack.size(), "outhook");
+  std::istringstream in(text);
+  const knitout::StitchGraph graph = knitout::readKnitout(in, "shaped.k");
+  try {
+    (void)knitout::twoLayerBody(graph, "shaped.k");
+    ADD_FAILURE() << "a shaped two-layer body was laid out";
+  } catch (const ChartError& e) {
+    EXPECT_NE(std::string(e.what()).find("shaped.k:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no shaping"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace knitsim
