@@ -177,12 +177,13 @@ int checkLegsThroughHeads(const Fabric& f, const knitout::StitchGraph& graph, co
                                  << ") should cross the head of loop " << p;
         for (const auto& [za, zb] : xs) {
           ++checked;
-          if (!l.back)
+          if (!l.back) {
             EXPECT_GT(za, zb) << what << ": front-bed loop " << l.loop << " (line " << loop.line
                               << ") lies behind the head of its parent " << p;
-          else
+          } else {
             EXPECT_LT(za, zb) << what << ": back-bed loop " << l.loop << " (line " << loop.line
                               << ") lies in front of the head of its parent " << p;
+          }
         }
       }
     }
@@ -217,46 +218,56 @@ void checkC2(const Fabric& f, bool closed, const std::string& what) {
 }
 
 // The least distance between centrelines of different courses, and between the two layers of one
-// course (cells on different beds that are not neighbours along the yarn), as a lower bound: the
-// least distance between samples less half the longest step between samples.
-double clearance(const Fabric& f, int samplesPerCell) {
+// course (cells on different beds that are not neighbours along the yarn), as a lower bound:
+// cells are sampled coarsely, the pairs of cells that may come within `floor` are sampled finely,
+// and the least distance between samples less the two longest steps between samples (a point of
+// the curve is within half a step of a sample) bounds it from below.
+double clearance(const Fabric& f, double floor) {
   const TwoLayerBody& body = *f.spec().twoLayer;
   const int n = f.wales();
-  struct Sample {
-    Vec3 p;
-    int cell;
-  };
-  std::vector<std::vector<Sample>> courses(static_cast<size_t>(f.courses()));
-  double step = 0.0;
-  for (int i = 0; i < f.courses(); ++i) {
-    for (int k = 0; k <= n * samplesPerCell; ++k) {
-      const double u = static_cast<double>(k) / samplesPerCell;
-      courses[static_cast<size_t>(i)].push_back({f.coursePoint(i, u), std::min(n - 1, k / samplesPerCell)});
-      if (k > 0)
-        step = std::max(step, (courses[static_cast<size_t>(i)][static_cast<size_t>(k)].p -
-                               courses[static_cast<size_t>(i)][static_cast<size_t>(k - 1)].p).norm());
+  const auto cellSamples = [&](int course, int cell, int samples, double& step) {
+    std::vector<Vec3> points;
+    for (int k = 0; k <= samples; ++k) {
+      points.push_back(f.coursePoint(course, cell + static_cast<double>(k) / samples));
+      if (k > 0) step = std::max(step, (points[static_cast<size_t>(k)] - points[static_cast<size_t>(k - 1)]).norm());
     }
-  }
+    return points;
+  };
+  const auto least = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const Vec3& p : a)
+      for (const Vec3& q : b) d = std::min(d, (p - q).norm());
+    return d;
+  };
+  constexpr int kCoarse = 24, kFine = 320;
+  double coarseStep = 0.0;
+  std::vector<std::vector<std::vector<Vec3>>> coarse(static_cast<size_t>(f.courses()));
+  for (int i = 0; i < f.courses(); ++i)
+    for (int k = 0; k < n; ++k) coarse[static_cast<size_t>(i)].push_back(cellSamples(i, k, kCoarse, coarseStep));
   const auto& rows = body.courses;
-  double best = std::numeric_limits<double>::infinity();
   const double reach = f.loop().loopHeight + 4.0 * f.loop().courseSpacing;
+  double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < f.courses(); ++i) {
     const auto& loopsI = rows[static_cast<size_t>(i % static_cast<int>(rows.size()))].loops;
-    for (int j = i; j < f.courses(); ++j) {
-      if ((j - i) * f.loop().courseSpacing > reach) break;
-      for (const Sample& a : courses[static_cast<size_t>(i)])
-        for (const Sample& b : courses[static_cast<size_t>(j)]) {
+    for (int j = i; j < f.courses() && (j - i) * f.loop().courseSpacing <= reach; ++j)
+      for (int a = 0; a < n; ++a)
+        for (int b = j == i ? a + 2 : 0; b < n; ++b) {
           if (j == i) {
             // One course: its two layers only, away from the turns between them.
-            const int gap = std::abs(a.cell - b.cell);
-            if (std::min(gap, n - gap) <= 1) continue;
-            if (loopsI[static_cast<size_t>(a.cell)].back == loopsI[static_cast<size_t>(b.cell)].back) continue;
+            if (n - (b - a) <= 1) continue;
+            if (loopsI[static_cast<size_t>(a)].back == loopsI[static_cast<size_t>(b)].back) continue;
           }
-          best = std::min(best, (a.p - b.p).norm());
+          const double d = least(coarse[static_cast<size_t>(i)][static_cast<size_t>(a)],
+                                 coarse[static_cast<size_t>(j)][static_cast<size_t>(b)]);
+          if (d - 2.0 * coarseStep >= std::min(best, floor)) continue;
+          double fineStep = 0.0;
+          const auto pa = cellSamples(i, a, kFine, fineStep);
+          const auto pb = cellSamples(j, b, kFine, fineStep);
+          const double bound = least(pa, pb) - fineStep;
+          best = std::min(best, bound);
         }
-    }
   }
-  return best - 0.5 * step;
+  return best;
 }
 
 TEST(KnitoutLayers, TubeRoundsAreClosedC2YarnsWithLegsThroughHeads) {
@@ -272,9 +283,12 @@ TEST(KnitoutLayers, TubeRoundsAreClosedC2YarnsWithLegsThroughHeads) {
     const fs::path program = writeProgram(dir, "tube.k", tubeProgram(needles, rounds, startOnBack));
     const knitout::StitchGraph graph = knitout::loadKnitoutFile(program);
     ASSERT_NE(graph.twoLayerLine(), 0) << what;
+    // The loop a machine knits: a stitch length, Munden's constants for a relaxation state, the
+    // default 20 tex cotton (test::randomLoop's extremes, C near H, are not loops a machine makes).
     FabricSpec spec;
-    spec.loop = test::randomLoop(rng);
-    spec.explicitKeys.insert("loop_width");
+    setSpecField(spec, "stitch_length", std::to_string(std::uniform_real_distribution<double>(2.2, 3.8)(rng)));
+    const char* states[] = {"dry-relaxed", "wet-relaxed", "fully-relaxed"};
+    setSpecField(spec, "relaxation_state", states[trial % 3]);
     const Fabric f = knitoutFabric(program, spec);
     ASSERT_TRUE(f.isTwoLayer()) << what;
     // One round a course, 2n loops in it: n on each bed, nothing else drawn.
@@ -298,15 +312,16 @@ TEST(KnitoutLayers, TubeRoundsAreClosedC2YarnsWithLegsThroughHeads) {
     for (int i = 0; i < f.courses(); ++i)
       for (int k = 0; k < f.wales(); ++k) {
         const Vec3 leg = f.coursePoint(i, k + 0.25);
-        if (body.courses[static_cast<size_t>(i)].loops[static_cast<size_t>(k)].back)
+        if (body.courses[static_cast<size_t>(i)].loops[static_cast<size_t>(k)].back) {
           EXPECT_LT(leg.z(), -f.loop().yarnDiameter / 2) << what << " course " << i << " cell " << k;
-        else
+        } else {
           EXPECT_GT(leg.z(), f.loop().yarnDiameter / 2) << what << " course " << i << " cell " << k;
+        }
       }
-    const double gap = clearance(f, kOptimizedBuild ? 64 : 24);
+    const double gap = clearance(f, kClearanceFraction * f.loop().yarnDiameter);
     EXPECT_GE(gap, kClearanceFraction * f.loop().yarnDiameter)
-        << what << ", " << spec.loop.loopWidth << " x " << f.loop().loopHeight << ", d "
-        << f.loop().yarnDiameter;
+        << what << ", " << f.loop().loopWidth << " x " << f.loop().loopHeight << ", C "
+        << f.loop().courseSpacing << ", d " << f.loop().yarnDiameter;
   }
 }
 
@@ -326,14 +341,17 @@ TEST(KnitoutLayers, InterlockLoopsPassThroughTheirParentsOnTheirBedsSide) {
   EXPECT_EQ(static_cast<int>(body.courses.size()), 38);
   EXPECT_EQ(f.wales(), 30);
   EXPECT_EQ(body.loopCount() + 60, static_cast<long>(graph.loops().size()));
-  if (kOptimizedBuild) EXPECT_EQ(f.loopCount(), body.loopCount());
+  if (kOptimizedBuild) {
+    EXPECT_EQ(f.loopCount(), body.loopCount());
+  }
   for (const LayerCourse& c : body.courses) {
     EXPECT_FALSE(c.closed);
     int back = 0;
     for (const LayerLoop& l : c.loops) {
       back += l.back ? 1 : 0;
-      // A needle knits every other course: its loop is held through the course between.
-      if (&c != &body.courses.back()) {
+      // A needle knits every other course: its loop is held through the course between (but in
+      // the last two courses, whose loops nothing is pulled through).
+      if (&c < &body.courses.back() - 1) {
         EXPECT_EQ(l.held, 1) << "loop " << l.loop;
       }
     }
@@ -346,17 +364,18 @@ TEST(KnitoutLayers, InterlockLoopsPassThroughTheirParentsOnTheirBedsSide) {
   for (int i = 0; i < f.courses(); ++i)
     for (int k = 0; k < f.wales(); ++k) {
       const double z = f.coursePoint(i, k + 0.25).z();
-      if (body.courses[static_cast<size_t>(i)].loops[static_cast<size_t>(k)].back)
+      if (body.courses[static_cast<size_t>(i)].loops[static_cast<size_t>(k)].back) {
         EXPECT_LT(z, 0.0) << "course " << i << " cell " << k;
-      else
+      } else {
         EXPECT_GT(z, 0.0) << "course " << i << " cell " << k;
+      }
     }
   // Clearance over a window of courses (all of them in the optimised build).
   FabricSpec few;
   few.courses = kOptimizedBuild ? 12 : 5;
   few.explicitKeys.insert("courses");
   const Fabric window = knitoutFabric(program, few);
-  const double gap = clearance(window, kOptimizedBuild ? 48 : 16);
+  const double gap = clearance(window, kClearanceFraction * window.loop().yarnDiameter);
   EXPECT_GE(gap, kClearanceFraction * window.loop().yarnDiameter) << "interlock";
 }
 
