@@ -895,7 +895,7 @@ TEST(KnitoutChart, SmallestRepeatOfABody) {
 }
 
 // Every single-layer example program builds a fabric that every subcommand takes; the two-layer
-// one is refused with the line where its second layer starts.
+// one builds its two-layer fabric (tests/test_knitout_layers.cpp), one cell a loop of its body.
 TEST(KnitoutCommands, ExampleProgramsBuildFabrics) {
   for (const char* name : {"spec-example.k", "gen-singlejersey.k", "gen-rib1x1.k",
                            "ke-k-knitpurl.k", "gen-lace.k"}) {
@@ -913,8 +913,13 @@ TEST(KnitoutCommands, ExampleProgramsBuildFabrics) {
   }
   const auto r = test::runCommand(kExe + " analyze --json --knitout '" +
                                   (kData / "ke-interlock.k").string() + "'");
-  EXPECT_EQ(r.exitCode, 2);
-  EXPECT_NE(r.err.find("ke-interlock.k:35:"), std::string::npos) << r.err;
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("structure").at("repeat_courses").get<int>(), 38);
+  EXPECT_EQ(j.at("structure").at("repeat_wales").get<int>(), 30);
+  int stitches = 0;
+  for (const auto& [type, count] : j.at("structure").at("stitch_counts").items()) stitches += count.get<int>();
+  EXPECT_EQ(stitches, 1200 - 60);  // the body: every loop but the two cast-on courses'
 }
 
 }  // namespace

@@ -90,6 +90,22 @@ std::string tubeProgram(int needles, int rounds, bool startOnBack = false) {
   return k.str();
 }
 
+// Full rib (double jersey of all needles): at racking 0.25 every pass knits f and b of each needle
+// index, in bed-position order; a knit cast-on pass, then `courses` passes in alternating directions.
+std::string fullRibProgram(int needles, int courses) {
+  std::ostringstream k;
+  k << ";!knitout-2\n;;Carriers: 1 2 3 4 5 6 7 8 9 10\n;;Gauge: 15\ninhook 3\nrack 0.25\n";
+  for (int c = 0; c <= courses; ++c) {
+    if (c % 2 == 0)
+      for (int j = 1; j <= needles; ++j) k << "knit + f" << j << " 3\nknit + b" << j << " 3\n";
+    else
+      for (int j = needles; j >= 1; --j) k << "knit - b" << j << " 3\nknit - f" << j << " 3\n";
+    if (c == 0) k << "releasehook 3\n";
+  }
+  k << "outhook 3\n";
+  return k.str();
+}
+
 fs::path writeProgram(const TempDir& dir, const std::string& name, const std::string& text) {
   const fs::path p = dir.path() / name;
   std::ofstream(p) << text;
@@ -377,6 +393,38 @@ TEST(KnitoutLayers, InterlockLoopsPassThroughTheirParentsOnTheirBedsSide) {
   const Fabric window = knitoutFabric(program, few);
   const double gap = clearance(window, kClearanceFraction * window.loop().yarnDiameter);
   EXPECT_GE(gap, kClearanceFraction * window.loop().yarnDiameter) << "interlock";
+}
+
+TEST(KnitoutLayers, FullRibLoopsTakeHalfAColumnEachAndKeepTheirSides) {
+  std::mt19937 rng(testSeed(47));
+  TempDir dir;
+  for (int trial = 0; trial < (kOptimizedBuild ? 3 : 1); ++trial) {
+    const int needles = std::uniform_int_distribution<int>(3, 6)(rng);
+    const int courses = std::uniform_int_distribution<int>(3, 5)(rng);
+    const std::string what = "full rib of " + std::to_string(needles) + " needles, " +
+                             std::to_string(courses) + " courses";
+    const fs::path program = writeProgram(dir, "rib.k", fullRibProgram(needles, courses));
+    const knitout::StitchGraph graph = knitout::loadKnitoutFile(program);
+    FabricSpec spec;
+    setSpecField(spec, "stitch_length", std::to_string(std::uniform_real_distribution<double>(2.4, 3.6)(rng)));
+    const Fabric f = knitoutFabric(program, spec);
+    ASSERT_TRUE(f.isTwoLayer()) << what;
+    EXPECT_EQ(f.courses(), courses) << what;
+    EXPECT_EQ(f.wales(), 2 * needles) << what;
+    EXPECT_EQ(f.loopCount() + 2 * needles, static_cast<long>(graph.loops().size())) << what;
+    for (const LayerCourse& c : f.spec().twoLayer->courses) {
+      EXPECT_FALSE(c.closed) << what;
+      for (const LayerLoop& l : c.loops) {
+        EXPECT_NE(l.half, 0) << what;
+        EXPECT_EQ(l.held, 0) << what;
+      }
+    }
+    checkC2(f, false, what);
+    EXPECT_GE(checkLegsThroughHeads(f, graph, what), 2 * 2 * needles * (courses - 1)) << what;
+    const double gap = clearance(f, kClearanceFraction * f.loop().yarnDiameter);
+    EXPECT_GE(gap, kClearanceFraction * f.loop().yarnDiameter)
+        << what << ", " << f.loop().loopWidth << " x " << f.loop().loopHeight;
+  }
 }
 
 TEST(KnitoutLayers, ExportsValidGltfThatReadsBack) {

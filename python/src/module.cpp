@@ -296,10 +296,11 @@ PYBIND11_MODULE(_knitsim, m) {
           },
           py::arg("path"),
           "Fabric.from_knitout(path, **spec)\n\n"
-          "The fabric a single-layer knitout program knits (spec key `knitout`, as\n"
+          "The fabric a knitout program knits, of one layer or two (spec key `knitout`, as\n"
           "`knitsim --knitout FILE.k`): the program's courses and needles are the fabric's m\n"
           "and n unless given, its ;;Gauge: the needle pitch W unless loop_width is given. A\n"
-          "malformed program, or one of two layers, raises ChartError naming FILE:LINE.")
+          "malformed program, or a two-layer body it cannot lay out, raises ChartError naming\n"
+          "FILE:LINE.")
       .def_property_readonly(
           "spec", [](const Fabric& f) { return fromJson(specToJson(f.spec())); },
           "The resolved spec as a dict of spec keys, as a spec file would hold it: what was\n"

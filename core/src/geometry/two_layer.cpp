@@ -89,8 +89,11 @@ std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& bod
       const LayerLoop& before = course.loops[idx((k + n - 1) % n)];
       const LayerLoop& after = course.loops[idx((k + 1) % n)];
       const CellPlace& place = places[idx(k)];
+      // A loop of half a column (full rib) keeps the whole loop's width W, about the half
+      // column's centre: each layer is then a jersey of pitch W, and only its sinker points (P0,
+      // P9, P16) are drawn into the half column, where the yarn crosses to the other bed.
+      const bool half = place.width < w;
       LoopParameters cellLoop = loop;
-      cellLoop.loopWidth = place.width;
       const StitchType shape = l.type == StitchType::Tuck ? StitchType::Tuck
                                : l.back                   ? StitchType::Purl
                                                           : StitchType::Knit;
@@ -104,8 +107,11 @@ std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& bod
       const double stayAfter = after.back == l.back ? 1.0 : 0.0;
       for (int q = 0; q < kCellDataPoints; ++q) {
         Vec3 p = cell[idx(q)];
-        if (place.direction < 0) p.x() = place.width - p.x();
-        p.x() += place.x0;
+        if (place.direction < 0) p.x() = w - p.x();
+        const bool sinker = q == 0 || q == 1 || q == kCellDataPoints - 1;
+        if (!half) p.x() += place.x0;
+        else if (sinker) p.x() = place.x0 + 0.5 * p.x();
+        else p.x() += place.x0 + 0.25 * w - 0.5 * w;
         // q = 0 is P0 on the sinker line, q = 1 P9 just above it; q = 15 is P16, the last before
         // the next cell's P0. Elsewhere the loop lies on its layer.
         double blend = 1.0;

@@ -74,8 +74,8 @@ constexpr std::array kKeys = {
     SpecKey{"chart", "--chart", "", SpecValueKind::Text,
             "stitch chart file: rows of K P T M, the last line course 0 (docs/patterns.md)"},
     SpecKey{"knitout", "--knitout", "", SpecValueKind::Text,
-            "knitout program (.k) whose single-layer fabric is the pattern; sets the courses, "
-            "wales and, from ;;Gauge:, W unless given"},
+            "knitout program (.k) whose fabric (one layer, or two: tubes, interlock) is the pattern; "
+            "sets the courses, wales and, from ;;Gauge:, W unless given"},
     SpecKey{"colorwork", "--colorwork", "", SpecValueKind::Text,
             "colour chart, FILE.png (one pixel per stitch) or FILE.txt (digits indexing --colors)"},
     SpecKey{"max_float", "--max-float", "", SpecValueKind::Count,

@@ -32,7 +32,8 @@ struct LayerLoop {
   StitchType type = StitchType::Knit;  //!< Knit (a knit or split) or Tuck
   int held = 0;            //!< courses its needle holds it before the loop pulled through it
   //! Where the loop sits across its column: 0 the whole column; 1 or 2 the first or second half
-  //! (in its direction) when the course makes loops on both beds of one needle index (full rib).
+  //! (in its direction) when the course makes loops on both beds of one needle index (full rib):
+  //! its sinker points lie in that half, its legs and head keep the width W about its centre.
   int half = 0;
 };
 
