@@ -485,6 +485,18 @@ TEST(KnitoutLayers, CommandsDrawTwoLayersAndRefuseWhatTheyCannot) {
   }
 }
 
+// The two programs written for the docs (tests/data/knitout/README.md) are what the docs say.
+TEST(KnitoutLayers, DocumentedProgramsHaveTheirSizes) {
+  const Fabric tube = knitoutFabric(kData / "tube.k");
+  EXPECT_EQ(tube.courses(), 16);
+  EXPECT_EQ(tube.wales(), 24);
+  for (const LayerCourse& c : tube.spec().twoLayer->courses) EXPECT_TRUE(c.closed);
+  const Fabric rib = knitoutFabric(kData / "full-rib.k");
+  EXPECT_EQ(rib.courses(), 12);
+  EXPECT_EQ(rib.wales(), 20);
+  for (const LayerCourse& c : rib.spec().twoLayer->courses) EXPECT_FALSE(c.closed);
+}
+
 TEST(KnitoutLayers, BodiesThatCannotBeLaidOutAreChartErrors) {
   // Shaping: the second round has one needle fewer on the back.
   std::string text = tubeProgram(4, 2);

@@ -288,6 +288,7 @@ bool impostorApplies(const Fabric& fabric, const Camera& camera, int height, dou
   if (std::abs(camera.viewDirection().z()) < 0.5) return false;  // the tile's margins assume it
   // The tile is whole repeats: a fabric smaller than one is drawn as it is.
   if (fabric.courses() < stripeCycle(fabric) || fabric.wales() < fabric.repeatWales()) return false;
+  if (fabric.isTwoLayer()) return false;  // its courses do not repeat across: a tube is closed
   return true;
 }
 
