@@ -12,11 +12,11 @@ namespace knitsim::knitout {
 
 //! The courses between the cast-on (leading courses of first loops on their needles) and the
 //! chain bind-off, one carriage pass each, except that a pass on one bed followed by the pass back
-//! on the other bed, turning at the needle where the first ended, is one round of a tube (a closed
-//! course). Each loop's `held` is the courses between it and the loop pulled through it (1 in
-//! interlock, where a needle knits every other course). Throws ChartError "SOURCE:LINE: ..." for a
-//! body it cannot lay out: no courses, a course of several passes (several yarns), or courses with
-//! different numbers of loops (shaping).
+//! on the other bed, turning at the needle where the first ended (or the one beside it), is one
+//! round of a tube (a closed course). Each loop's `held` is the courses between it and the loop
+//! pulled through it (1 in interlock, where a needle knits every other course). Throws ChartError
+//! "SOURCE:LINE: ..." for a body it cannot lay out: no courses, a course of several passes
+//! (several yarns), or courses with different numbers of loops (shaping).
 [[nodiscard]] TwoLayerBody twoLayerBody(const StitchGraph& graph, const std::string& source);
 
 }  // namespace knitsim::knitout

@@ -94,8 +94,10 @@ TwoLayerBody twoLayerBody(const StitchGraph& graph, const std::string& source) {
     if (q != nullptr && singleBed(graph, *p, bp) && singleBed(graph, *q, bq) && bp != bq) {
       const Loop& last = loops[at(p->loops.back())];
       const Loop& next = loops[at(q->loops.front())];
-      if (last.carriers == next.carriers && last.direction != next.direction &&
-          last.needle.index == next.needle.index) {
+      // The back pass begins where the front pass ended (or beside it, in a tube on alternate
+      // needles of the two beds).
+      const std::int64_t turn = next.needle.index - last.needle.index;
+      if (last.carriers == next.carriers && last.direction != next.direction && turn >= -1 && turn <= 1) {
         ids.insert(ids.end(), q->loops.begin(), q->loops.end());
         course.closed = true;
       }
