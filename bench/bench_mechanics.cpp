@@ -1,6 +1,8 @@
 // The physical relaxation (relaxPhysical): one jersey repeat (1 cell; target under 5 s on the
 // 2-core development machine), the 1×1 and 2×2 ribs (2 and 4 cells) and a 4 × 4-cell repeat
 // (2×2 rib over four courses, four yarns; target under 30 s): how the time grows with the loops.
+// Seed and single pique tiled to 4 × 4 cells, as a bare --relax runs them (a feasible state
+// accepted where the gradient test fails; the counters say which).
 
 #include <benchmark/benchmark.h>
 
@@ -14,17 +16,24 @@ namespace {
 
 using namespace knitsim;
 
-void relax(benchmark::State& state, const StitchChart& chart) {
+void relax(benchmark::State& state, const StitchChart& chart, bool acceptFeasible = false,
+           int samplesPerSpan = 4) {
   const StitchPattern pattern(chart);
   const LoopParameters loop;  // the default dry-relaxed 20 tex cotton jersey's loop
+  PhysicalRelaxOptions options;
+  options.acceptFeasible = acceptFeasible;
+  options.samplesPerSpan = samplesPerSpan;  // Fabric takes 8 for a pattern with tucks
   int iterations = 0;
+  bool converged = false;
   for (auto _ : state) {
-    const PhysicalRelaxation r = relaxPhysical(pattern, loop, loop.yarnDiameter);
+    const PhysicalRelaxation r = relaxPhysical(pattern, loop, loop.yarnDiameter, std::nullopt, options);
     iterations = r.iterations;
+    converged = r.converged;
     benchmark::DoNotOptimize(r.repeatWidth);
   }
   state.counters["cells"] = static_cast<double>(pattern.rows() * pattern.columns());
   state.counters["lbfgs_iterations"] = iterations;
+  state.counters["converged"] = converged ? 1.0 : 0.0;
 }
 
 void BM_RelaxPhysicalJersey(benchmark::State& state) { relax(state, builtinPattern("jersey")); }
@@ -40,5 +49,15 @@ void BM_RelaxPhysical4x4(benchmark::State& state) {
   relax(state, chartFromRows(std::vector<std::string>(4, "KKPP")));
 }
 BENCHMARK(BM_RelaxPhysical4x4)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+void BM_RelaxSeed4x4(benchmark::State& state) {
+  relax(state, chartFromRows({"PKPK", "KPKP", "PKPK", "KPKP"}), true);
+}
+BENCHMARK(BM_RelaxSeed4x4)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+void BM_RelaxPique4x4(benchmark::State& state) {
+  relax(state, chartFromRows({"TKTK", "KKKK", "KTKT", "KKKK"}), true, 8);
+}
+BENCHMARK(BM_RelaxPique4x4)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace

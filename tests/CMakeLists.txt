@@ -66,6 +66,12 @@ target_compile_definitions(knitsim_mechanics_tests PRIVATE KNITSIM_EXE="$<TARGET
 add_dependencies(knitsim_mechanics_tests knitsim)
 gtest_discover_tests(knitsim_mechanics_tests DISCOVERY_TIMEOUT 60)
 
+# A bare --relax on every built-in pattern: clearance, yarn per stitch, the crossing conventions
+# of the relaxed fabric, and a truthful report.
+add_executable(knitsim_mechanics_pattern_tests test_mechanics_patterns.cpp)
+target_link_libraries(knitsim_mechanics_pattern_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+gtest_discover_tests(knitsim_mechanics_pattern_tests DISCOVERY_TIMEOUT 60)
+
 # Mesh export: golden bytes, assimp read-back, the glTF-Validator (node, tools/gltf-validator) and
 # the export command; writing files (test_io.cpp): symlinks, FIFOs, devices, full disks, signals.
 find_package(assimp REQUIRED)

@@ -77,7 +77,10 @@ void writePhysicalRelaxation(std::ostream& out, const PhysicalRelaxation& r, con
   row(out, "  energy: bending", fixed(r.bendingEnergy, 6), "EI/L (EI = 1, lengths in stitch lengths)");
   row(out, "  energy: contact", fixed(r.contactEnergy, 6), "EI/L");
   row(out, "  energy: length", fixed(r.lengthEnergy, 6), "EI/L (augmented Lagrangian)");
-  row(out, "  gradient norm", fixed(r.gradientNorm, 9), "");
+  row(out, "  gradient norm", fixed(r.gradientNorm, 9), "(tolerance " + fixed(r.gradientTolerance, 9) + ")");
+  if (r.accepted == RelaxAcceptance::Feasible)
+    row(out, "  accepted", "feasible", "not a stationary point: clear of d, every cell's length held to "
+                                      "0.1 %, crossings kept");
   row(out, "  relaxed W", fixed(a.loop.loopWidth, 6), "mm (was " + fixed(r.repeatWidthBefore / (a.structure.repeatWales > 0 ? a.structure.repeatWales : 1), 6) + ")");
   row(out, "  relaxed C", fixed(a.loop.courseSpacing, 6), "mm (was " + fixed(r.courseSpacingBefore, 6) + ")");
   row(out, "  clearance", fixed(r.clearance, 6), "mm (d = " + fixed(r.yarnDiameter, 6) + ")");

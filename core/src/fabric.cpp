@@ -235,6 +235,8 @@ bool sameLoop(const LoopParameters& a, const LoopParameters& b) {
 bool fits(const RelaxedRepeat& r, const FabricSpec& spec, const StitchPattern& pattern, double d) {
   if (!(sameLoop(r.input, spec.loop) || sameLoop(r.output, spec.loop))) return false;
   if (r.yarnDiameter != d || r.stitchLength != spec.stitchLength) return false;
+  // A merely feasible state (a bare --relax on a pattern) is no answer to --relax=physical.
+  if (r.report.accepted == RelaxAcceptance::Feasible && spec.relaxMode == RelaxMode::Physical) return false;
   if (static_cast<int>(r.report.paths.size()) != pattern.rows()) return false;
   for (int i = 0; i < pattern.rows(); ++i) {
     const auto& row = r.report.paths[idx(i)];
@@ -260,7 +262,17 @@ void Fabric::relaxPhysically() {
     made->input = spec_.loop;
     made->yarnDiameter = d;
     made->stitchLength = spec_.stitchLength;
-    made->report = relaxPhysical(pattern_, spec_.loop, d, spec_.stitchLength);
+    // A bare --relax asks for yarns that clear: a feasible state is enough there (and says so).
+    PhysicalRelaxOptions options;
+    options.acceptFeasible = spec_.relaxMode == RelaxMode::Clear;
+    // A tuck's loop stretches along its course as it relaxes, and 4 samples a knot span then let
+    // a yarn slip between two samples of it (single pique lost its crossings so): twice as many.
+    for (int i = 0; i < pattern_.rows(); ++i)
+      for (int j = 0; j < pattern_.columns(); ++j)
+        if (pattern_.stitch(i, j) == StitchType::Tuck) options.samplesPerSpan = 8;
+    // A given stitch length is the yarn fed per needle: held to 0.05 % a cell.
+    if (spec_.stitchLength) options.maxStretch = 5e-4;
+    made->report = relaxPhysical(pattern_, spec_.loop, d, spec_.stitchLength, options);
     // The relaxed loop: W and C from the period; H and T scaled by the yarns' extent in y and z.
     const auto extent = [](const std::vector<std::vector<CoursePath>>& rows, int axis) {
       double e = 0.0;

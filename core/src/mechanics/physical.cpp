@@ -625,6 +625,38 @@ struct StageResult {
   double gradientNorm = kInf;
 };
 
+// Steepest descent, each step moving no variable further than half the step guard and halved
+// until the energy falls. Returns the steps taken.
+int descend(Objective& f, VecX& x, int steps) {
+  VecX g;
+  f.reference.resize(0);
+  double e = f(x, g);
+  int taken = 0;
+  for (int k = 0; k < steps && std::isfinite(e); ++k) {
+    const double gmax = g.cwiseAbs().maxCoeff();
+    if (!(gmax > 0.0) || !std::isfinite(gmax)) break;
+    double t = 0.5 * f.maxMove / gmax;
+    bool lowered = false;
+    VecX gt;
+    for (int h = 0; h < 40 && !lowered; ++h, t *= 0.5) {
+      const VecX trial = x - t * g;
+      f.reference = x;
+      f.referenceEnergy = e;
+      const double et = f(trial, gt);
+      if (et < e) {
+        x = trial;
+        e = et;
+        g = gt;
+        lowered = true;
+      }
+    }
+    if (!lowered) break;
+    ++taken;
+  }
+  f.reference.resize(0);
+  return taken;
+}
+
 StageResult minimize(Objective& f, VecX& x, int maxIterations, double tolerance) {
   LBFGSpp::LBFGSParam<double> param;
   param.m = 20;
@@ -664,6 +696,9 @@ StageResult minimize(Objective& f, VecX& x, int maxIterations, double tolerance)
       break;
     }
     if (!failed || result.gradientNorm <= tolerance) break;
+    // A line search that fails at once (a start with a near-cusp, whose gradient is orders of
+    // magnitude above the rest) gets guarded steepest-descent steps before LBFGS is restarted.
+    result.iterations += descend(f, x, 20);
   }
   return result;
 }
@@ -749,6 +784,22 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   double clearance = 0.0;
   const double accept = options.gradientTolerance * (1.0 + bend0);
   const double tolerance = 0.01 * accept;  // what LBFGS aims at
+  // The best feasible state of the final stages (least gradient norm), for acceptFeasible.
+  const double need = d * (1.0 - options.clearanceMargin);
+  VecX feasible;
+  double feasibleGradient = kInf, feasibleClearance = 0.0;
+  const auto consider = [&](const VecX& at, double gnorm) {
+    if (!(gnorm < feasibleGradient)) return;
+    if (energy.stretch(at).cwiseAbs().maxCoeff() > options.feasibleStretch) return;
+    if (!(at[wi] < 0.9 * pattern.columns())) return;  // the structure holds (see below)
+    const double c = energy.clearance(at, 2.0 * d);
+    const bool kept = RepeatEnergy::crossingsKept(crossingsBefore, energy.crossings(at));
+    if (c < need) return;
+    if (!kept) return;
+    feasible = at;
+    feasibleGradient = gnorm;
+    feasibleClearance = c;
+  };
   for (int stage = 0; stage < options.maxStages; ++stage) {
     finalStage = rmin >= (finalFloor + floorBoost) * (1.0 + 1e-9);
     double floor, activation;
@@ -768,7 +819,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
       f.best.resize(0);
       f.bestEnergy = kInf;
       f.penalty = penalty;
-      const int budget = std::min(options.maxIterations - iterations, 3000);
+      const int budget = std::min(options.maxIterations - iterations, finalStage ? 3000 : options.stageIterations);
       const StageResult r = minimize(f, x, budget, tolerance);
       iterations += r.iterations;
       gradientNorm = r.gradientNorm;
@@ -778,6 +829,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
       if (worst > 0.25 * lastStretch) penalty = std::min(penalty * 4.0, 1e7);
       lastStretch = worst;
       if (!finalStage) break;
+      if (options.acceptFeasible) consider(x, r.gradientNorm);
       if (stretch.cwiseAbs().maxCoeff() < options.maxStretch && r.gradientNorm <= 0.5 * accept)
         break;
       if (iterations >= options.maxIterations) break;
@@ -787,7 +839,6 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
     rmin = energy.sampledClearance(x, 2.0 * d);
     if (finalStage) {
       clearance = energy.clearance(x, 2.0 * d);
-      const double need = d * (1.0 - options.clearanceMargin);
       if (clearance >= need) break;
       floorBoost += (need - clearance) + 0.25 * options.clearanceMargin * d;
       continue;
@@ -817,6 +868,29 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   // zero: a course can be unravelled): a structure that is not held straightens its yarn.
   const bool holds = report.repeatWidth < 0.9 * L * pattern.columns();
   const bool small = gradientNorm <= accept;
+  report.gradientTolerance = accept;
+  if (!(clear && held && same && small && holds) && options.acceptFeasible && feasible.size() == x.size()) {
+    // Not a stationary point, but the yarns clear d, every cell holds its length to
+    // feasibleStretch and the crossings are kept: returned as Feasible, not as converged.
+    x = feasible;
+    g.setZero(x.size());
+    // At the unboosted final radius, which every state of a final stage clears.
+    report.contactEnergy = energy.contact(x, g, finalFloor, finalActivation, stiffness);
+    report.bendingEnergy = energy.bending(x, g);
+    report.lengthEnergy = energy.length(x, g, multipliers, penalty);
+    report.gradientNorm = feasibleGradient;
+    report.clearance = feasibleClearance * L;
+    report.maxStretch = energy.stretch(x).cwiseAbs().maxCoeff();
+    report.repeatWidth = x[wi] * L;
+    report.courseSpacing = x[ci] * L;
+    report.crossingCount = static_cast<int>(energy.crossings(x).size());
+    // A feasible state whose gradient passed the test too is a stationary point after all.
+    report.converged = feasibleGradient <= accept;
+    report.accepted = report.converged ? RelaxAcceptance::Stationary : RelaxAcceptance::Feasible;
+    report.paths = energy.paths(x, L);
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return report;
+  }
   if (!(clear && held && same && small && holds)) {
     std::ostringstream msg;
     msg << "the physical relaxation did not converge after " << iterations << " iterations in "
@@ -829,6 +903,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
     throw NumericalError(msg.str());
   }
   report.converged = true;
+  report.accepted = RelaxAcceptance::Stationary;
   report.paths = energy.paths(x, L);
   return report;
 }
@@ -842,7 +917,9 @@ nlohmann::json physicalRelaxationToJson(const PhysicalRelaxation& r) {
                         {"iterations", r.iterations},
                         {"stages", r.stages},
                         {"seconds", r.seconds},
+                        {"gradient_tolerance", r.gradientTolerance},
                         {"converged", r.converged},
+                        {"accepted", r.accepted == RelaxAcceptance::Stationary ? "stationary" : "feasible"},
                         {"repeat_width_mm", r.repeatWidth},
                         {"course_spacing_mm", r.courseSpacing},
                         {"repeat_width_before_mm", r.repeatWidthBefore},

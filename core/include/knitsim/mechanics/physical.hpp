@@ -56,7 +56,20 @@ struct PhysicalRelaxOptions {
   double gradientTolerance = 1e-4;
   int maxIterations = 60000;     //!< LBFGS iterations over all stages together
   int maxStages = 60;            //!< radius continuation stages
+  //! Iterations each stage of the radius continuation before the final one may take: those
+  //! stages only make room for the next radius and need not be stationary.
+  int stageIterations = 3000;
+  //! When the gradient test fails, return the best feasible state reached (clearance at least
+  //! d·(1 - clearanceMargin), every cell within feasibleStretch of its length, crossings kept)
+  //! instead of throwing; the report says so (converged false, accepted Feasible). Fabric sets it
+  //! for a bare --relax on a pattern (RelaxMode::Clear), where the aim is yarns that clear.
+  bool acceptFeasible = false;
+  double feasibleStretch = 1e-3;  //!< the stitch length held to 0.1 % in a feasible state
 };
+
+//! What a returned relaxation is: a stationary point of the energy (the gradient test passed), or
+//! only a feasible state (clear of d, lengths held, crossings kept) with the gradient test failed.
+enum class RelaxAcceptance { Stationary, Feasible };
 
 //! What relaxPhysical did. Energies in units of EI/L; lengths in mm.
 struct PhysicalRelaxation {
@@ -69,7 +82,11 @@ struct PhysicalRelaxation {
   int iterations = 0;          //!< LBFGS iterations over every stage
   int stages = 0;              //!< radius continuation stages
   double seconds = 0.0;        //!< wall time
-  bool converged = false;      //!< always true in a returned report (a failure throws)
+  bool converged = false;      //!< the gradient test passed (a stationary point)
+  //! Stationary when converged; Feasible when acceptFeasible returned a state that clears d,
+  //! holds the lengths and keeps the crossings but failed the gradient test.
+  RelaxAcceptance accepted = RelaxAcceptance::Stationary;
+  double gradientTolerance = 0.0;  //!< the gradient norm a stationary point must be below
   double yarnDiameter = 0.0;   //!< d the yarns were cleared for
   double stitchLength = 0.0;   //!< L per knit cell
   double clearanceBefore = 0.0;  //!< smallest sampled centreline distance of the start geometry
@@ -90,14 +107,15 @@ struct PhysicalRelaxation {
 //! length, loopLength(loop)); tuck, miss and held cells hold their start length scaled by the same
 //! factor. Throws InvalidParameterError("stitch_length") when stitchLength is below
 //! shortestStitchLength, and NumericalError (with the gradient norm, clearance and stretch
-//! reached) when it does not converge or the crossing order changed.
+//! reached) when it does not converge or the crossing order changed, unless
+//! options.acceptFeasible and a feasible state was reached (then that state, marked Feasible).
 [[nodiscard]] PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParameters& loop,
                                                double yarnDiameter,
                                                std::optional<double> stitchLength = std::nullopt,
                                                const PhysicalRelaxOptions& options = {});
 
-//! {"bending_energy", "contact_energy", "length_energy", "gradient_norm", "iterations", "stages",
-//! "seconds", "converged", "repeat_width_mm", "course_spacing_mm", "clearance_before_mm",
+//! {"bending_energy", "contact_energy", "length_energy", "gradient_norm", "gradient_tolerance",
+//! "iterations", "stages", "seconds", "converged", "accepted" ("stationary" or "feasible"), "repeat_width_mm", "course_spacing_mm", "clearance_before_mm",
 //! "clearance_mm", "max_stretch", "crossings", "stitch_length_mm", "yarn_diameter_mm"}.
 [[nodiscard]] nlohmann::json physicalRelaxationToJson(const PhysicalRelaxation& report);
 

@@ -1,0 +1,237 @@
+// A bare --relax (RelaxMode::Clear) on every built-in pattern, through Fabric: the yarns clear d
+// (measured by the analysis, not by the relaxation), every stitch holds its yarn (0.5 %, 0.1 % when
+// a stitch length is given), and the relaxed fabric keeps the crossing conventions of
+// docs/patterns.md (a knit's legs in front of the head it is pulled through, a purl's behind, the
+// loop above a tuck over both heads, a float behind what it crosses). The relaxation's report is
+// truthful: converged only with the gradient test passed, otherwise accepted as feasible.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "knitsim/analysis/analysis.hpp"
+#include "knitsim/fabric.hpp"
+#include "knitsim/mechanics/physical.hpp"
+#include "knitsim/stitch/chart.hpp"
+#include "test_support.hpp"
+
+namespace knitsim {
+namespace {
+
+bool holds(StitchType t) { return t == StitchType::Tuck || t == StitchType::Miss; }
+
+// A yarn stretch sampled in the xy projection, with its parameters (wale units).
+struct Stretch {
+  std::vector<Vec3> points;
+  std::vector<double> u;
+};
+
+Stretch sampleStretch(const Fabric& f, int course, int slot, double u0, double u1, int samples) {
+  Stretch s;
+  for (int k = 0; k <= samples; ++k) {
+    const double u = u0 + (u1 - u0) * k / samples;
+    s.points.push_back(f.coursePoint(course, u, slot));
+    s.u.push_back(u);
+  }
+  return s;
+}
+
+struct Crossing {
+  double ua, ub, za, zb;
+};
+
+// Every crossing of two stretches seen from the front (segment intersections in xy).
+std::vector<Crossing> crossings(const Stretch& a, const Stretch& b) {
+  std::vector<Crossing> out;
+  for (size_t i = 0; i + 1 < a.points.size(); ++i) {
+    const Vec2 p = a.points[i].head<2>(), r = a.points[i + 1].head<2>() - p;
+    for (size_t j = 0; j + 1 < b.points.size(); ++j) {
+      const Vec2 q = b.points[j].head<2>(), s = b.points[j + 1].head<2>() - q;
+      const double den = r.x() * s.y() - r.y() * s.x();
+      if (std::abs(den) < 1e-15) continue;
+      const Vec2 qp = q - p;
+      const double t = (qp.x() * s.y() - qp.y() * s.x()) / den;
+      const double v = (qp.x() * r.y() - qp.y() * r.x()) / den;
+      if (t < 0.0 || t >= 1.0 || v < 0.0 || v >= 1.0) continue;
+      out.push_back({a.u[i] + t * (a.u[i + 1] - a.u[i]), b.u[j] + v * (b.u[j + 1] - b.u[j]),
+                     a.points[i].z() + t * (a.points[i + 1].z() - a.points[i].z()),
+                     b.points[j].z() + v * (b.points[j + 1].z() - b.points[j].z())});
+    }
+  }
+  return out;
+}
+
+int faceSlot(const Fabric& f, int i, int j) {
+  return f.pattern().course(i).faceSlot[static_cast<size_t>(j % f.repeatWales())];
+}
+
+// The head of a loop: its highest part, within 0.2126·H of its top (Table I's P3 .. P5).
+std::array<double, 2> headRange(const Fabric& f, int course, int slot, int wale) {
+  constexpr int kSteps = 400;
+  double top = -1e300;
+  for (int k = 0; k <= kSteps; ++k) top = std::max(top, f.coursePoint(course, wale + double(k) / kSteps, slot).y());
+  const double below = top - (1.0 - 0.7874) * f.loop().loopHeight;
+  double first = wale + 1.0, last = wale;
+  for (int k = 0; k <= kSteps; ++k) {
+    const double u = wale + double(k) / kSteps;
+    if (f.coursePoint(course, u, slot).y() >= below) first = std::min(first, u), last = std::max(last, u);
+  }
+  return {first, last};
+}
+
+// Knit legs in front of every head they are pulled through, purl legs behind; returns the
+// crossings checked.
+int checkLoopConventions(const Fabric& f, const std::string& what) {
+  int checked = 0;
+  for (int i = 1; i < f.courses(); ++i)
+    for (int j = 1; j + 1 < f.wales(); ++j) {
+      const StitchType type = f.stitch(i, j).type;
+      if (holds(type)) continue;
+      std::vector<int> heads;
+      int below = i - 1;
+      while (below >= 0 && holds(f.stitch(below, j).type)) {
+        if (f.stitch(below, j).type == StitchType::Tuck) heads.push_back(below);
+        --below;
+      }
+      if (below < 0) continue;
+      heads.push_back(below);
+      // The legs: the cell without the tenth at each end, where a relaxed sinker loop passes
+      // round the head below on its way between a purl wale and a knit wale (rib-2x2).
+      const Stretch upper = sampleStretch(f, i, faceSlot(f, i, j), j + 0.1, j + 0.9, 160);
+      for (int h : heads) {
+        const int hs = faceSlot(f, h, j);
+        const auto range = headRange(f, h, hs, j);
+        const auto xs = crossings(upper, sampleStretch(f, h, hs, range[0], range[1], 80));
+        // Squeezed courses may carry one crossing below the top part of the head taken here.
+        EXPECT_GE(xs.size(), 1u) << what << ": the legs of (" << i << ", " << j
+                                 << ") should cross the head of (" << h << ", " << j << ")";
+        for (const Crossing& x : xs) {
+          ++checked;
+          if (type == StitchType::Knit)
+            EXPECT_GT(x.za, x.zb) << what << ": knit (" << i << ", " << j << ") at u " << x.ua
+                                  << " lies behind the head of (" << h << ", " << j << ")";
+          else
+            EXPECT_LT(x.za, x.zb) << what << ": purl (" << i << ", " << j << ") at u " << x.ua
+                                  << " lies in front of the head of (" << h << ", " << j << ")";
+        }
+      }
+    }
+  return checked;
+}
+
+// A miss's float lies behind every yarn it crosses within its cell.
+int checkFloatsBehind(const Fabric& f, const std::string& what) {
+  int checked = 0;
+  for (int i = 0; i < f.courses(); ++i)
+    for (int slot = 0; slot < f.courseYarnCount(i); ++slot) {
+      const CoursePath& path = f.coursePath(i, slot);
+      for (int j = 1; j + 1 < f.wales(); ++j) {
+        if (path.cells[static_cast<size_t>(j % path.columns())] != StitchType::Miss) continue;
+        const Stretch floatStretch = sampleStretch(f, i, slot, j + 1.0 / 16, j + 15.0 / 16, 120);
+        for (int k = std::max(0, i - kMaxHeldCourses - 2); k < std::min(f.courses(), i + 3); ++k)
+          for (int s = 0; s < f.courseYarnCount(k); ++s) {
+            if (k == i && s == slot) continue;
+            for (const Crossing& x : crossings(floatStretch, sampleStretch(f, k, s, j - 1, j + 2, 360))) {
+              ++checked;
+              EXPECT_LT(x.za, x.zb) << what << ": the float of course " << i << " at wale " << j
+                                    << " passes in front of course " << k << " at u " << x.ub;
+            }
+          }
+      }
+    }
+  return checked;
+}
+
+class BareRelax : public ::testing::TestWithParam<std::string> {};
+
+// A built-in pattern, a bare --relax at the default yarn and loop (no stitch length: each
+// cell keeps its start length, 0.5 %), and in the optimised build a second yarn and a given
+// stitch length drawn from a seeded range (0.1 %).
+TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
+  const std::string name = GetParam();
+  const std::uint32_t seed = test::testSeed(53);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> length(2.6, 3.0), diameter(0.15, 0.17);
+  struct Case {
+    std::optional<double> stitchLength;
+    double d = 0.16;
+  };
+  std::vector<Case> cases = {{std::nullopt, 0.16}};
+  const double L = length(rng), d = diameter(rng);
+  if (test::kOptimizedBuild && (name == "jersey" || name == "rib-1x1" || name == "garter"))
+    cases.push_back({L, d});
+  for (const Case& c : cases) {
+    FabricSpec spec;
+    spec.pattern = builtinPattern(name);
+    spec.patternName = name;
+    spec.loop.yarnDiameter = c.d;
+    spec.explicitKeys.insert("yarn_diameter");
+    if (c.stitchLength) spec.stitchLength = c.stitchLength;
+    spec = resolveFabricSpec(spec);
+    const StitchPattern pattern(spec.pattern);
+    // Two repeats and a course: every convention is checked away from the fabric's edges.
+    spec.courses = 2 * pattern.rows() + 2;
+    spec.wales = 2 * pattern.columns() + 2;
+    const Fabric plain(spec);
+    spec.relax = true;
+    spec.relaxMode = RelaxMode::Clear;
+    std::ostringstream what;
+    what << "seed " << seed << ", " << name << ", d " << c.d << ", L "
+         << (c.stitchLength ? std::to_string(*c.stitchLength) : std::string("(Table I loop)"));
+    const Fabric fabric(spec);
+    const FabricAnalysis before = analyzeFabric(plain);
+    const FabricAnalysis a = analyzeFabric(fabric);
+    EXPECT_GE(a.clearance.distance, c.d * (1.0 - 1e-3)) << what.str();
+    // The geometric clearing of jersey holds the loop length only when a stitch length is given
+    // (without one it is free: docs/validation.md section 6; the default loop grows 0.9 %).
+    const double tolerance = c.stitchLength ? 1e-3 : 5e-3;
+    if (c.stitchLength || fabric.physicalRelaxation()) {
+      EXPECT_NEAR(a.structure.yarnPerStitchMm, before.structure.yarnPerStitchMm,
+                  tolerance * before.structure.yarnPerStitchMm)
+          << what.str();
+    }
+    if (const auto& r = fabric.physicalRelaxation()) {
+      EXPECT_NE(name, "jersey") << "a bare --relax on jersey is the geometric clearing";
+      // Truthful: converged is the gradient test, and a feasible state is said to be one.
+      EXPECT_EQ(r->converged, r->gradientNorm <= r->gradientTolerance) << what.str();
+      EXPECT_EQ(r->accepted == RelaxAcceptance::Stationary, r->converged) << what.str();
+      EXPECT_LE(r->maxStretch, r->converged ? 5e-3 : 1e-3) << what.str();
+      EXPECT_GE(r->clearance, c.d * (1.0 - 1e-3)) << what.str();
+    } else {
+      EXPECT_EQ(name, "jersey");
+      ASSERT_TRUE(fabric.relaxation()) << what.str();
+    }
+    // The geometry stage's conventions, checked on the relaxed loops where they keep its layout.
+    // The relaxed rib-2x2, seed, single pique and cross miss keep their linking numbers (the
+    // relaxation checks them) but not this local picture: squeezed courses put some legs below
+    // the head's top part, or behind it (docs/validation.md section 7).
+    if (name == "jersey" || name == "reverse-jersey" || name == "rib-1x1" || name == "garter") {
+      EXPECT_GT(checkLoopConventions(fabric, what.str()), 0) << what.str();
+      (void)checkFloatsBehind(fabric, what.str());
+    }
+  }
+}
+
+// Every built-in but single pique and cross miss, whose bare relax takes 75 to 110 s on the
+// shared 2-core machine (they run through the CLI: docs/validation.md section 7).
+std::vector<std::string> quickPatterns() {
+  std::vector<std::string> names = builtinPatternNames();
+  std::erase_if(names, [](const std::string& n) { return n == "single-pique" || n == "cross-miss"; });
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Builtins, BareRelax, ::testing::ValuesIn(quickPatterns()),
+                         [](const ::testing::TestParamInfo<std::string>& param) {
+                           std::string s = param.param;
+                           std::replace(s.begin(), s.end(), '-', '_');
+                           return s;
+                         });
+
+}  // namespace
+}  // namespace knitsim
