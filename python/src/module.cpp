@@ -18,6 +18,7 @@
 #include "knitsim/errors.hpp"
 #include "knitsim/io/export.hpp"
 #include "knitsim/machine/machine_settings.hpp"
+#include "knitsim/mechanics/physical.hpp"
 #include "knitsim/mechanics/relax.hpp"
 #include "knitsim/render/image.hpp"
 #include "knitsim/render/offscreen.hpp"
@@ -155,6 +156,16 @@ py::object analyze(const Fabric& fabric) {
     j = analysisToJson(analyzeFabric(fabric));
     const auto& relaxation = fabric.relaxation();
     j["relaxation"] = relaxation ? relaxationToJson(*relaxation) : nlohmann::json(nullptr);
+    // The physical relaxation's report (relax="physical", or relax=True on a pattern), with the
+    // relaxed loop's figures, as `analyze --json` has it.
+    if (const auto& physical = fabric.physicalRelaxation()) {
+      nlohmann::json r = physicalRelaxationToJson(*physical);
+      r["loop_width_mm"] = j.at("loop_width_mm");
+      r["course_spacing_mm"] = j.at("course_spacing_mm");
+      r["wales_per_cm"] = j.at("wales_per_cm");
+      r["courses_per_cm"] = j.at("courses_per_cm");
+      j["relaxation"] = r;
+    }
     // The machine, weight, width and shrinkage with Munden's constants, as `analyze --json`.
     const FabricSpec& spec = fabric.spec();
     j["engineering"] = spec.stitchLength && spec.yarnCount
@@ -342,7 +353,8 @@ PYBIND11_MODULE(_knitsim, m) {
       .def("analyze", &analyze,
            "analyze() -> dict\n\n"
            "Loop length, densities, Munden's constants, tightness, GSM, cover, clearance and\n"
-           "interpenetration (and the relaxation, when relax=True): the keys and values of\n"
+           "interpenetration (and the relaxation, when relax=True or relax='physical': energies,\n"
+           "gradient norm, iterations, seconds, converged, accepted): the keys and values of\n"
            "`knitsim analyze --json`.")
       .def("_repr_png_", &reprPng,
            "A 640 x 400 PNG of the fabric for notebooks (None where no OpenGL can be had).")

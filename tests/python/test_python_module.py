@@ -156,6 +156,26 @@ def test_analyze_is_the_cli_analyze_json(cli, spec):
     assert knitsim.Fabric(**spec).analyze() == expected
 
 
+@pytest.mark.parametrize("spec", [{"courses": 2, "wales": 2, "relax": "physical"},
+                                  {"courses": 2, "wales": 2, "relax": True, "pattern": "rib-1x1"}],
+                         ids=spec_id)
+def test_analyze_reports_the_physical_relaxation_as_the_cli(cli, spec):
+    expected = json.loads(cli.run("analyze", "--json", spec=spec).stdout)
+    got = knitsim.Fabric(**spec).analyze()
+    r = got["relaxation"]
+    for key in ("bending_energy", "contact_energy", "length_energy", "gradient_norm",
+                "gradient_tolerance", "iterations", "seconds", "converged", "accepted",
+                "loop_width_mm", "course_spacing_mm", "clearance_mm", "max_stretch"):
+        assert key in r, key
+    assert r["method"] == "physical"
+    assert r["converged"] is (r["gradient_norm"] <= r["gradient_tolerance"])
+    assert r["accepted"] == ("stationary" if r["converged"] else "feasible")
+    assert r["seconds"] > 0
+    # The same relaxation as the CLI's, but for the time it took.
+    del r["seconds"], expected["relaxation"]["seconds"]
+    assert got == expected
+
+
 # --- mesh and export ----------------------------------------------------------------------------
 
 
