@@ -155,6 +155,9 @@ class BareRelax : public ::testing::TestWithParam<std::string> {};
 // stitch length drawn from a seeded range (0.1 %).
 TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
   const std::string name = GetParam();
+  // Unoptimised (the sanitizer build) the relaxations take ten times as long: the two quickest.
+  if (!test::kOptimizedBuild && name != "reverse-jersey" && name != "rib-1x1")
+    GTEST_SKIP() << name << ": relaxed in the optimised build only";
   const std::uint32_t seed = test::testSeed(53);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> length(2.6, 3.0), diameter(0.15, 0.17);
