@@ -144,7 +144,10 @@ gtest_discover_tests(knitsim_engineering_tests DISCOVERY_TIMEOUT 60)
 # against docs/install.md, and build a core-only knitsim with every other part off.
 # tests/consumer/run.cmake does each step.
 set(KNITSIM_CONSUMER_TMP ${CMAKE_CURRENT_BINARY_DIR}/consumer-tmp)
+# CXX_FLAGS: a sanitized knitsim (the asan preset) installs instrumented static libraries, which a
+# consumer can only link with the same -fsanitize flags.
 set(knitsim_consumer_common -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+    "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
     -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -DPREFIX=${KNITSIM_CONSUMER_TMP}/prefix)
 set(knitsim_consumer_script ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 add_test(NAME package.install

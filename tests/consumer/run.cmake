@@ -6,7 +6,7 @@
 #   STEP=core-only configure knitsim itself (PROJECT_DIR) with every part but the core OFF and
 #                  every other dependency hidden, build it, install it into PREFIX, then do
 #                  STEP=consumer with tests/consumer/core against that install
-# GENERATOR, CXX_COMPILER and LAUNCHER are the calling build's, so nothing else is picked up.
+# GENERATOR, CXX_COMPILER, CXX_FLAGS and LAUNCHER are the calling build's, so nothing else is picked up.
 cmake_minimum_required(VERSION 3.22)
 
 function(run)
@@ -21,6 +21,9 @@ endfunction()
 set(common -G "${GENERATOR}" -DCMAKE_CXX_COMPILER=${CXX_COMPILER} -DCMAKE_BUILD_TYPE=Debug)
 if(LAUNCHER)
   list(APPEND common -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
+endif()
+if(CXX_FLAGS)
+  list(APPEND common "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}")
 endif()
 
 function(consumer source binary prefix program)
