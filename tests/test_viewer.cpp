@@ -563,9 +563,9 @@ TEST(Viewer, YarnFieldsSetTheStructureAndBadValuesKeepTheLastFabric) {
             yarnPreset(window.fabric().spec().yarnStructure.preset).plies);
 }
 
-// Ply detail from the panel's detail choice: drawn as plies close up and as the tube once the
-// plies are under render::kPlyMinPixels, as `knitsim render` chooses (render::detailForPixels);
-// shadows on and off from the panel's checkbox.
+// Ply and fibre detail from the panel's detail choice: drawn as plies (or fibres on them) close up
+// and as the tube once the plies are under render::kPlyMinPixels, as `knitsim render` chooses
+// (render::detailForPixels); shadows on and off from the panel's checkbox.
 TEST(Viewer, DetailChoiceDrawsPliesWhereTheyAreWideEnoughAndShadowsSwitch) {
   viewer::ViewerOptions o = smallWindow();
   o.showPanel = false;
@@ -613,6 +613,23 @@ TEST(Viewer, DetailChoiceDrawsPliesWhereTheyAreWideEnoughAndShadowsSwitch) {
     b += plain.rgba[k];
   }
   EXPECT_LT(a, b);
+  // Fibre detail goes the same way: fibres over the plies where the plies are wide enough, the
+  // tube where they are not, and a tile keeps its plies (render::chooseDetailLevel).
+  render::SceneOptions fibres = plies;
+  fibres.detail = YarnDetail::Fibre;
+  ASSERT_TRUE(window.applySceneOptions(fibres)) << window.lastError();
+  for (const double zoom : {2.0, 0.12}) {
+    const nlohmann::json report = drawnAt(zoom);
+    const double perPixel = window.camera().worldPerPixel(o.height);
+    if (report["drawn"] == "impostor") {
+      EXPECT_EQ(report["detail"], "ply") << "a tile's fibres would not show; zoom " << zoom;
+      continue;
+    }
+    EXPECT_EQ(report["detail"], std::string(toString(render::detailForPixels(
+                                    window.fabric(), YarnDetail::Fibre, perPixel))))
+        << "zoom " << zoom << ": " << report.dump();
+  }
+  EXPECT_EQ(drawnAt(2.0)["detail"], "fibre");
   EXPECT_EQ(window.framesReadBack(), 2);
 }
 

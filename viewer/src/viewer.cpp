@@ -62,7 +62,10 @@ void ensureGlfw() {
 constexpr std::array<const char*, 4> kSectionNames = {"circle", "ellipse", "racetrack",
                                                       "lenticular"};
 constexpr std::array<const char*, 3> kStyleNames = {"tube", "spheres", "central path"};
-constexpr std::array<const char*, 2> kDetailNames = {"tube", "ply"};
+// In YarnDetail order: the combo's index is the enum's value.
+constexpr std::array<const char*, 3> kDetailNames = {"tube", "ply", "fibre"};
+static_assert(static_cast<int>(YarnDetail::Tube) == 0 && static_cast<int>(YarnDetail::Ply) == 1 &&
+              static_cast<int>(YarnDetail::Fibre) == 2);
 
 // Panel limits: what the sliders allow. The library's own limits are wider.
 constexpr double kMinLength = 0.01;
@@ -92,9 +95,11 @@ double ratio(int a, int b) {
 }
 
 // About: the rings times the ring points, two triangles each, for every loop (every ply of it at
-// ply detail: the plies' sides are fewer, their rings at least as many).
+// ply and fibre detail: the plies' sides are fewer, their rings at least as many; the fibres are
+// drawn as ribbons in their own pass).
 double loopTriangles(const Fabric& fabric, const SweepOptions& sweep, YarnDetail detail) {
-  const double plies = detail == YarnDetail::Ply ? resolveYarnStructure(fabric.spec()).plies : 1.0;
+  const double plies =
+      detail != YarnDetail::Tube ? resolveYarnStructure(fabric.spec()).plies : 1.0;
   return 2.0 * plies * sweep.samplesPerLoop * sweep.sides * static_cast<double>(fabric.loopCount());
 }
 
@@ -113,9 +118,11 @@ Detail chooseDetail(const Fabric& fabric, const render::SceneOptions& options,
     const bool overBudget = loopTriangles(fabric, lod, detail) > static_cast<double>(triangleBudget);
     double cellPixels = overBudget ? kBusyImpostorCellPixels : render::kImpostorCellPixels;
     if (current && current->impostor) cellPixels *= kDetailHysteresis;
-    // The tile at the detail asked: up to kBusyImpostorCellPixels a loop its plies show.
+    // The tile at the detail asked: up to kBusyImpostorCellPixels a loop its plies show. Its
+    // fibres would be hundredths of a pixel, so a tile keeps the plies (render::chooseDetailLevel).
     if (render::impostorApplies(fabric, camera, height, cellPixels))
-      return {true, options.sweep, options.detail};
+      return {true, options.sweep,
+              options.detail == YarnDetail::Fibre ? YarnDetail::Ply : options.detail};
   }
   if (current && !current->impostor && current->detail == detail &&
       ratio(current->sweep.samplesPerLoop, lod.samplesPerLoop) < kDetailHysteresis &&
@@ -587,9 +594,9 @@ void Viewer::Impl::drawPanel() {
   if (ImGui::CollapsingHeader("Yarn structure and light", ImGuiTreeNodeFlags_DefaultOpen)) {
     // Detail and light are scene options; the yarn's keys go through applyField like the
     // machine's, so a value out of range is the library's message and the last good fabric stays.
-    int detail = scene.detail == YarnDetail::Ply ? 1 : 0;
+    int detail = static_cast<int>(scene.detail);
     if (ImGui::Combo("detail", &detail, kDetailNames.data(), static_cast<int>(kDetailNames.size()))) {
-      sceneNext.detail = detail == 1 ? YarnDetail::Ply : YarnDetail::Tube;
+      sceneNext.detail = static_cast<YarnDetail>(detail);
       changed = true;
     }
     changed |= ImGui::Checkbox("shadows", &sceneNext.shadows);
