@@ -15,8 +15,10 @@
 #include "knitsim/fabric.hpp"
 #include "knitsim/render/image.hpp"
 #include "knitsim/render/offscreen.hpp"
+#include "knitsim/render/scene.hpp"
 #include "knitsim/spec/yarn_structure.hpp"
 #include "knitsim/surface/ply.hpp"
+#include "test_support.hpp"
 
 namespace knitsim::render {
 namespace {
@@ -274,6 +276,101 @@ TEST_F(YarnBoard, PlyDetailWhereThePliesAreWideEnough) {
   const Rendering farther = renderer_->render(Fabric(spec), options);
   EXPECT_TRUE(farther.statistics.impostor);
   EXPECT_EQ(farther.detail, YarnDetail::Ply);
+}
+
+
+// Ply detail's occlusion between yarns (the bake of the tube's cells, on every ply vertex): where
+// a ply faces another course's yarn close by (a leg passing under a head) it is darker than on
+// the fabric's front face, ambientOcclusion off (--no-occlusion) leaves none, and a front render
+// covers exactly the same pixels either way, only darker with the occlusion.
+TEST_F(YarnBoard, PliesAreOccludedByTheNeighbouringYarns) {
+  const std::uint32_t seed = test::testSeed(71);
+  std::mt19937 rng(seed);
+  const int trials = test::kOptimizedBuild ? 2 : 1;
+  for (int trial = 0; trial < trials; ++trial) {
+    FabricSpec spec;
+    spec.courses = 4;
+    spec.wales = 3;
+    spec.yarnStructure.plies = 2 + static_cast<int>(rng() % 3);
+    spec.yarnStructure.direction = rng() % 2 ? TwistDirection::S : TwistDirection::Z;
+    const Fabric fabric(spec);
+    const double d = fabric.loop().yarnDiameter;
+    const std::string inputs = std::to_string(*spec.yarnStructure.plies) + " plies " +
+                               std::string(toString(*spec.yarnStructure.direction)) + ", seed " +
+                               std::to_string(seed) + " trial " + std::to_string(trial);
+    RenderOptions options;
+    options.scene.detail = YarnDetail::Ply;
+    options.scene.adaptiveDetail = false;
+    options.scene.sweep.samplesPerLoop = 24;
+    options.scene.sweep.sides = 8;
+    const Scene lit = buildScene(fabric, options.scene, {});
+    RenderOptions plainOptions = options;
+    plainOptions.scene.ambientOcclusion = false;
+    const Scene plain = buildScene(fabric, plainOptions.scene, {});
+    for (const MeshBatch& b : plain.meshes) EXPECT_TRUE(b.occlusion.empty()) << inputs;
+
+    // Course 1's yarn, with courses on both sides, against the centrelines of the others.
+    std::vector<Vec3> others;
+    for (int i = 0; i < fabric.courses(); ++i) {
+      if (i == 1) continue;
+      const CoursePath& path = fabric.coursePath(i, 0);
+      for (int j = 0; j < fabric.wales(); ++j)
+        for (int k = 0; k < 64; ++k)
+          others.push_back(fabric.courseOrigin(i) +
+                           static_cast<double>(j / path.columns()) * path.curve.drift() +
+                           path.curve.point((j % path.columns() + k / 64.0) / path.columns()));
+    }
+    float front = -1e9F;
+    for (const MeshBatch& b : lit.meshes)
+      for (const Vec3f& p : b.mesh.positions) front = std::max(front, p.z());
+    double crevice = 0.0, open = 0.0;
+    int creviceCount = 0, openCount = 0;
+    for (const MeshBatch& b : lit.meshes) {
+      if (b.instances.front().course != 1) continue;
+      ASSERT_EQ(b.occlusion.size(), b.mesh.positions.size()) << inputs;
+      for (size_t v = 0; v < b.occlusion.size(); ++v) {
+        EXPECT_GE(b.occlusion[v], 0.0F);
+        EXPECT_LE(b.occlusion[v], 1.0F);
+        const Vec3 p = b.mesh.positions[v].cast<double>();
+        const Vec3 n = b.mesh.normals[v].cast<double>().normalized();
+        bool facing = false;
+        for (const Vec3& c : others)
+          facing |= (c - p).norm() < 0.7 * d && (c - p).dot(n) > 0.3 * (c - p).norm();
+        if (facing) {
+          crevice += b.occlusion[v];
+          ++creviceCount;
+        } else if (n.z() > 0.9 && p.z() > front - 0.25 * d) {
+          open += b.occlusion[v];
+          ++openCount;
+        }
+      }
+    }
+    ASSERT_GT(creviceCount, 0) << inputs;
+    ASSERT_GT(openCount, 0) << inputs;
+    crevice /= creviceCount;
+    open /= openCount;
+    EXPECT_GT(crevice, open + 0.15) << "mean occlusion facing another yarn " << crevice
+                                    << ", on the front face " << open << "; " << inputs;
+
+    options.camera.preset = CameraPreset::Front;
+    options.image.width = 240;
+    options.image.height = 180;
+    options.image.samples = 1;
+    options.image.courseIds = true;
+    plainOptions.camera = options.camera;
+    plainOptions.image = options.image;
+    const Rendering a = renderer_->render(fabric, options);
+    const Rendering b = renderer_->render(fabric, plainOptions);
+    keep(a.image);
+    EXPECT_EQ(a.image.courseIds, b.image.courseIds) << "occlusion changed the coverage; " << inputs;
+    double la = 0.0, lb = 0.0;
+    for (int y = 0; y < a.image.height; ++y)
+      for (int x = 0; x < a.image.width; ++x) {
+        la += luminance(a.image, x, y);
+        lb += luminance(b.image, x, y);
+      }
+    EXPECT_LT(la, lb) << "the occluded picture should be darker; " << inputs;
+  }
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <unordered_map>
 
 #include "knitsim/errors.hpp"
 
@@ -44,6 +46,59 @@ void addCellSpheres(std::vector<Vec3>& out, const CoursePath& path, int wale, co
   for (int k = 0; k < count; ++k) out.push_back(at(static_cast<double>(k) / count));
 }
 
+// Cosine-weighted hemisphere directions in a local frame (x, y tangent, z normal).
+std::vector<Vec3> hemisphereDirections(int rays) {
+  std::vector<Vec3> local;
+  const auto count = static_cast<unsigned>(rays);
+  for (unsigned k = 0; k < count; ++k) {
+    const double u1 = (k + 0.5) / count;
+    const double phi = 2.0 * std::numbers::pi * radicalInverse(k);
+    const double r = std::sqrt(u1);
+    local.emplace_back(r * std::cos(phi), r * std::sin(phi), std::sqrt(1.0 - u1));
+  }
+  return local;
+}
+
+// Spheres the ray starts in are the yarn's own surface; far ones cannot be reached.
+bool mayOcclude(const Sphere& s, const Vec3& origin, double reach, double radius) {
+  const double dist = (s.center - origin).norm();
+  return dist * dist > 1.0201 * s.radiusSquared && dist < reach + radius;
+}
+
+// The fraction of the rays from `origin` about `n` that hit one of `nearby` within `reach`;
+// `v` turns the pattern, so neighbouring vertices do not share ray directions.
+float occludedFraction(const Vec3& origin, const Vec3& n, size_t v, const std::vector<Vec3>& local,
+                       const std::vector<const Sphere*>& nearby, double reach) {
+  if (nearby.empty()) return 0.0F;
+  const Vec3 t0 = perpendicular(n);
+  const Vec3 b0 = n.cross(t0);
+  const double turn = 2.0 * std::numbers::pi * radicalInverse(static_cast<unsigned>(v) * 7919U + 1U);
+  const Vec3 t = std::cos(turn) * t0 + std::sin(turn) * b0;
+  const Vec3 b = n.cross(t);
+  int hits = 0;
+  for (const Vec3& d : local) {
+    const Vec3 dir = d.x() * t + d.y() * b + d.z() * n;
+    for (const Sphere* s : nearby) {
+      const Vec3 oc = s->center - origin;
+      const double along = oc.dot(dir);
+      if (along <= 0.0) continue;
+      const double disc = along * along - (oc.squaredNorm() - s->radiusSquared);
+      if (disc < 0.0) continue;
+      if (along - std::sqrt(disc) < reach) {
+        ++hits;
+        break;
+      }
+    }
+  }
+  return static_cast<float>(hits) / static_cast<float>(local.size());
+}
+
+void validate(double diameter, const OcclusionOptions& options) {
+  if (options.rays < 1) throw InvalidParameterError("rays", "must be at least 1");
+  if (!std::isfinite(diameter) || diameter <= 0.0)
+    throw InvalidParameterError("yarn_diameter", "must be a finite length in mm greater than 0");
+}
+
 }  // namespace
 
 std::vector<float> bakeLoopOcclusion(const Fabric& fabric, const TriangleMesh& loopMesh,
@@ -54,9 +109,7 @@ std::vector<float> bakeLoopOcclusion(const Fabric& fabric, const TriangleMesh& l
 std::vector<float> bakeCellOcclusion(const Fabric& fabric, const TriangleMesh& loopMesh,
                                      double diameter, int row, int column,
                                      const OcclusionOptions& options) {
-  if (options.rays < 1) throw InvalidParameterError("rays", "must be at least 1");
-  if (!std::isfinite(diameter) || diameter <= 0.0)
-    throw InvalidParameterError("yarn_diameter", "must be a finite length in mm greater than 0");
+  validate(diameter, options);
   const double radius = 0.5 * diameter;
   const double reach = options.reachDiameters * diameter;
 
@@ -81,50 +134,77 @@ std::vector<float> bakeCellOcclusion(const Fabric& fabric, const TriangleMesh& l
   const double occluderRadius = 0.97 * radius;
   for (const Vec3& c : centers) spheres.push_back({c, occluderRadius * occluderRadius});
 
-  // Cosine-weighted hemisphere directions in a local frame (x, y tangent, z normal).
-  std::vector<Vec3> local;
-  const auto rays = static_cast<unsigned>(options.rays);
-  for (unsigned k = 0; k < rays; ++k) {
-    const double u1 = (k + 0.5) / rays;
-    const double phi = 2.0 * std::numbers::pi * radicalInverse(k);
-    const double r = std::sqrt(u1);
-    local.emplace_back(r * std::cos(phi), r * std::sin(phi), std::sqrt(1.0 - u1));
-  }
-
+  const std::vector<Vec3> local = hemisphereDirections(options.rays);
   std::vector<float> occlusion(loopMesh.vertexCount(), 0.0F);
   std::vector<const Sphere*> nearby;
   for (size_t v = 0; v < loopMesh.vertexCount(); ++v) {
     const Vec3 n = loopMesh.normals[v].cast<double>().normalized();
     const Vec3 origin = loopMesh.positions[v].cast<double>() + 0.02 * diameter * n;
     nearby.clear();
-    for (const Sphere& s : spheres) {
-      const double dist = (s.center - origin).norm();
-      // Spheres the ray starts in are the yarn's own surface; far ones cannot be reached.
-      if (dist * dist > 1.0201 * s.radiusSquared && dist < reach + radius) nearby.push_back(&s);
+    for (const Sphere& s : spheres)
+      if (mayOcclude(s, origin, reach, radius)) nearby.push_back(&s);
+    occlusion[v] = occludedFraction(origin, n, v, local, nearby, reach);
+  }
+  return occlusion;
+}
+
+std::vector<float> bakeCourseOcclusion(const Fabric& fabric, int course,
+                                       std::span<const Vec3f> positions,
+                                       std::span<const Vec3f> normals, double diameter,
+                                       const OcclusionOptions& options) {
+  validate(diameter, options);
+  if (course < 0 || course >= fabric.courses())
+    throw InvalidParameterError("course", "must be a course of the fabric, got " + std::to_string(course));
+  if (normals.size() != positions.size())
+    throw InvalidParameterError("normals", "must be one a position");
+  const double radius = 0.5 * diameter;
+  const double reach = options.reachDiameters * diameter;
+  const double occluderRadius = 0.97 * radius;  // as for the cells: grazing rays stay open
+
+  // Every yarn of the courses around, over all wales, in fabric coordinates (as the course
+  // sweeps lay them: period p of a course's path moved by p drifts).
+  std::vector<Vec3> centers;
+  const int reachCourses = std::min(options.courseReach, fabric.courses() - 1);
+  for (int i = std::max(0, course - reachCourses);
+       i <= std::min(fabric.courses() - 1, course + reachCourses); ++i)
+    for (int slot = 0; slot < fabric.courseYarnCount(i); ++slot) {
+      const CoursePath& path = fabric.coursePath(i, slot);
+      const int columns = path.columns();
+      for (int j = 0; j < fabric.wales(); ++j)
+        addCellSpheres(centers, path, j % columns,
+                       fabric.courseOrigin(i) + static_cast<double>(j / columns) * path.curve.drift(),
+                       diameter);
     }
-    if (nearby.empty()) continue;
-    // A frame turned by a per-vertex angle, so neighbouring vertices do not share ray patterns.
-    const Vec3 t0 = perpendicular(n);
-    const Vec3 b0 = n.cross(t0);
-    const double turn = 2.0 * std::numbers::pi * radicalInverse(static_cast<unsigned>(v) * 7919U + 1U);
-    const Vec3 t = std::cos(turn) * t0 + std::sin(turn) * b0;
-    const Vec3 b = n.cross(t);
-    int hits = 0;
-    for (const Vec3& d : local) {
-      const Vec3 dir = d.x() * t + d.y() * b + d.z() * n;
-      for (const Sphere* s : nearby) {
-        const Vec3 oc = s->center - origin;
-        const double along = oc.dot(dir);
-        if (along <= 0.0) continue;
-        const double disc = along * along - (oc.squaredNorm() - s->radiusSquared);
-        if (disc < 0.0) continue;
-        if (along - std::sqrt(disc) < reach) {
-          ++hits;
-          break;
+  std::vector<Sphere> spheres;
+  for (const Vec3& c : centers) spheres.push_back({c, occluderRadius * occluderRadius});
+
+  // A grid of cells as wide as a sphere's reach: a point's occluders are in the 27 around it.
+  const double cell = reach + radius;
+  const auto index = [&](double x) { return static_cast<long long>(std::floor(x / cell)); };
+  const auto key = [](long long x, long long y, long long z) {
+    return ((x & 0x1FFFFF) << 42) | ((y & 0x1FFFFF) << 21) | (z & 0x1FFFFF);
+  };
+  std::unordered_map<long long, std::vector<const Sphere*>> grid;
+  for (const Sphere& s : spheres)
+    grid[key(index(s.center.x()), index(s.center.y()), index(s.center.z()))].push_back(&s);
+
+  const std::vector<Vec3> local = hemisphereDirections(options.rays);
+  std::vector<float> occlusion(positions.size(), 0.0F);
+  std::vector<const Sphere*> nearby;
+  for (size_t v = 0; v < positions.size(); ++v) {
+    const Vec3 n = normals[v].cast<double>().normalized();
+    const Vec3 origin = positions[v].cast<double>() + 0.02 * diameter * n;
+    nearby.clear();
+    const long long x = index(origin.x()), y = index(origin.y()), z = index(origin.z());
+    for (long long dx = -1; dx <= 1; ++dx)
+      for (long long dy = -1; dy <= 1; ++dy)
+        for (long long dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find(key(x + dx, y + dy, z + dz));
+          if (it == grid.end()) continue;
+          for (const Sphere* s : it->second)
+            if (mayOcclude(*s, origin, reach, radius)) nearby.push_back(s);
         }
-      }
-    }
-    occlusion[v] = static_cast<float>(hits) / static_cast<float>(options.rays);
+    occlusion[v] = occludedFraction(origin, n, v, local, nearby, reach);
   }
   return occlusion;
 }

@@ -77,8 +77,8 @@ void addLoopMeshes(Scene& scene, const Fabric& fabric, const SceneOptions& optio
 
 // Plies of one yarn share their rings (same frames, same sides): the yarn's axis at ring k is the
 // mean of the plies' ring centres. A vertex facing that axis faces the other plies, in the crevice
-// where they press together; it is darkened by how squarely it faces it. This stands in for the
-// baked ambient occlusion, whose occluders are whole yarns.
+// where they press together; it is darkened by how squarely it faces it. The baked occlusion,
+// whose occluders are whole yarns, cannot see this (plyYarnOcclusion adds that one).
 std::vector<float> plyCreviceOcclusion(const std::vector<TriangleMesh>& plies) {
   std::vector<float> out;
   if (plies.empty()) return out;
@@ -134,13 +134,64 @@ std::vector<Vec3f> alongTangents(const TriangleMesh& m) {
   return out;
 }
 
+// Ply detail's occlusion between yarns, from the bake the tube's cells get: each ply vertex is
+// baked as the tube vertex in the same direction from the yarn's axis (the plies' mean ring
+// centre), on the yarn's surface with its normal straight out, so the plies darken where another
+// yarn passes close as the tube does. The caps keep their own position and normal.
+std::vector<float> plyYarnOcclusion(const Fabric& fabric, int course,
+                                    const std::vector<TriangleMesh>& plies, double diameter,
+                                    const OcclusionOptions& ao) {
+  std::vector<Vec3f> positions;
+  std::vector<Vec3f> normals;
+  const float radius = static_cast<float>(0.5 * diameter);
+  for (const TriangleMesh& m : plies) {
+    size_t stride = 1;
+    while (stride < m.uvs.size() && m.uvs[stride].x() == m.uvs[0].x()) ++stride;
+    const size_t rings = m.positions.size() >= 2 * stride ? (m.positions.size() - 2 * stride) / stride : 0;
+    const size_t sides = stride > 1 ? stride - 1 : 1;
+    std::vector<Vec3f> axis(rings, Vec3f::Zero());
+    for (const TriangleMesh& other : plies)
+      for (size_t k = 0; k < rings && (k + 1) * stride <= other.positions.size(); ++k) {
+        Vec3f c = Vec3f::Zero();
+        for (size_t i = 0; i < sides; ++i) c += other.positions[k * stride + i];
+        axis[k] += c / static_cast<float>(sides * plies.size());
+      }
+    for (size_t v = 0; v < m.positions.size(); ++v) {
+      const size_t k = v / stride;
+      if (k >= rings) {  // a cap
+        positions.push_back(m.positions[v]);
+        normals.push_back(m.normals[v]);
+        continue;
+      }
+      const Vec3f along = axis[std::min(k + 1, rings - 1)] - axis[k == 0 ? 0 : k - 1];
+      const Vec3f t = along.norm() > 0.0F ? along.normalized() : Vec3f::Zero();
+      Vec3f out = m.positions[v] - axis[k];
+      out -= t * out.dot(t);
+      // A vertex on the axis (where the plies meet) looks the way its own normal does.
+      if (out.norm() < 1e-3F * radius) out = m.normals[v] - t * m.normals[v].dot(t);
+      if (out.norm() == 0.0F) out = m.normals[v];
+      out.normalize();
+      positions.push_back(axis[k] + radius * out);
+      normals.push_back(out);
+    }
+  }
+  return bakeCourseOcclusion(fabric, course, positions, normals, diameter, ao);
+}
+
 // One batch holding every ply of one yarn piece, in world coordinates (one instance at 0).
-// `grooves`: the fibre grooves' phase per vertex, or none.
+// `grooves`: the fibre grooves' phase per vertex, or none. `yarnOcclusion`: the occlusion between
+// yarns per vertex (plyYarnOcclusion), or empty; the crevice between the plies darkens on top.
 MeshBatch plyBatch(std::vector<TriangleMesh> plies, double diameter, const Rgb& color,
-                   std::uint32_t course, bool occlusion, const std::optional<FibreGrooves>& grooves) {
+                   std::uint32_t course, bool occlusion, const std::optional<FibreGrooves>& grooves,
+                   const std::vector<float>& yarnOcclusion = {}) {
   MeshBatch batch;
   batch.diameter = diameter;
-  if (occlusion) batch.occlusion = plyCreviceOcclusion(plies);
+  if (occlusion) {
+    batch.occlusion = plyCreviceOcclusion(plies);
+    if (yarnOcclusion.size() == batch.occlusion.size())
+      for (size_t v = 0; v < yarnOcclusion.size(); ++v)
+        batch.occlusion[v] = 1.0F - (1.0F - batch.occlusion[v]) * (1.0F - yarnOcclusion[v]);
+  }
   for (const TriangleMesh& m : plies) {
     const std::vector<Vec3f> along = alongTangents(m);
     batch.tangents.insert(batch.tangents.end(), along.begin(), along.end());
@@ -169,9 +220,15 @@ void addPlyMeshes(Scene& scene, const Fabric& fabric, const SceneOptions& option
     const Yarn& y = fabric.courseYarn(course, slot);
     std::optional<FibreGrooves> grooves;
     if (options.fibreGrooves) grooves = fibreGrooves(fabric, y.diameter);
+    std::vector<float> between;
+    if (options.ambientOcclusion) {
+      OcclusionOptions ao;
+      if (options.view == View::Loop) ao.courseReach = 0;  // drawn alone
+      between = plyYarnOcclusion(fabric, course, plies, y.diameter, ao);
+    }
     scene.meshes.push_back(plyBatch(std::move(plies), y.diameter, y.color,
                                     static_cast<std::uint32_t>(course), options.ambientOcclusion,
-                                    grooves));
+                                    grooves, between));
     scene.bounds.add(meshBounds(scene.meshes.back().mesh));
   }
 }

@@ -7,6 +7,7 @@
 // about its normal (cosine-weighted) and are tested against the yarns of the neighbouring loops,
 // approximated by spheres of the yarn's diameter closely spaced along their centrelines.
 
+#include <span>
 #include <vector>
 
 #include "knitsim/fabric.hpp"
@@ -33,5 +34,17 @@ struct OcclusionOptions {
 [[nodiscard]] std::vector<float> bakeCellOcclusion(const Fabric& fabric, const TriangleMesh& cellMesh,
                                                    double diameter, int row, int column,
                                                    const OcclusionOptions& options = {});
+//! The same for points on course `course`'s yarns in fabric coordinates, for meshes that are not
+//! instances of one cell (ply detail sweeps each course whole). Each point is baked as a tube
+//! vertex would be: `positions` on the yarn's surface, `normals` out from its centreline. The
+//! occluders are every yarn of the courses within options.courseReach, over all wales (the wale
+//! reach is not used), at the fabric's edges only those there are. Throws
+//! InvalidParameterError("course", ...) for a course not in the fabric and ("normals", ...) when
+//! the spans differ in length.
+[[nodiscard]] std::vector<float> bakeCourseOcclusion(const Fabric& fabric, int course,
+                                                     std::span<const Vec3f> positions,
+                                                     std::span<const Vec3f> normals,
+                                                     double diameter,
+                                                     const OcclusionOptions& options = {});
 
 }  // namespace knitsim::render
