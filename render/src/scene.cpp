@@ -134,48 +134,81 @@ std::vector<Vec3f> alongTangents(const TriangleMesh& m) {
   return out;
 }
 
-// Ply detail's occlusion between yarns, from the bake the tube's cells get: each ply vertex is
-// baked as the tube vertex in the same direction from the yarn's axis (the plies' mean ring
-// centre), on the yarn's surface with its normal straight out, so the plies darken where another
-// yarn passes close as the tube does. The caps keep their own position and normal.
+// Ply detail's occlusion between yarns, from the bake the tube's cells get: each ply vertex gets
+// the occlusion of the tube vertex in the same direction from the yarn's axis (the plies' mean
+// ring centre), on the yarn's surface with its normal straight out, so the plies darken where
+// another yarn passes close as the tube does. The plies share their rings, so each ring is baked
+// once in kDirections directions and a vertex interpolates between the two about its own, which
+// costs rings x kDirections bakes whatever the plies and their sides. The caps are baked at their
+// own position and normal.
 std::vector<float> plyYarnOcclusion(const Fabric& fabric, int course,
                                     const std::vector<TriangleMesh>& plies, double diameter,
                                     const OcclusionOptions& ao) {
+  constexpr size_t kDirections = 12;
+  if (plies.empty()) return {};
+  const TriangleMesh& first = plies.front();
+  size_t stride = 1;
+  while (stride < first.uvs.size() && first.uvs[stride].x() == first.uvs[0].x()) ++stride;
+  const size_t rings =
+      first.positions.size() >= 2 * stride ? (first.positions.size() - 2 * stride) / stride : 0;
+  const size_t sides = stride > 1 ? stride - 1 : 1;
+  for (const TriangleMesh& m : plies)
+    if (m.positions.size() != first.positions.size())
+      throw NumericalError("the plies of one yarn should share their rings");
+  std::vector<Vec3f> axis(rings, Vec3f::Zero());
+  for (const TriangleMesh& m : plies)
+    for (size_t k = 0; k < rings; ++k) {
+      Vec3f c = Vec3f::Zero();
+      for (size_t i = 0; i < sides; ++i) c += m.positions[k * stride + i];
+      axis[k] += c / static_cast<float>(sides * plies.size());
+    }
+  // Each ring's frame: the tangent and two directions across it.
+  std::vector<Vec3f> tangent(rings), across(rings), across2(rings);
+  for (size_t k = 0; k < rings; ++k) {
+    const Vec3f along = axis[std::min(k + 1, rings - 1)] - axis[k == 0 ? 0 : k - 1];
+    tangent[k] = along.norm() > 0.0F ? along.normalized() : Vec3f::UnitX();
+    const Vec3f helper = std::abs(tangent[k].x()) < 0.9F ? Vec3f::UnitX() : Vec3f::UnitY();
+    across[k] = tangent[k].cross(helper).normalized();
+    across2[k] = tangent[k].cross(across[k]);
+  }
+  const float radius = static_cast<float>(0.5 * diameter);
   std::vector<Vec3f> positions;
   std::vector<Vec3f> normals;
-  const float radius = static_cast<float>(0.5 * diameter);
-  for (const TriangleMesh& m : plies) {
-    size_t stride = 1;
-    while (stride < m.uvs.size() && m.uvs[stride].x() == m.uvs[0].x()) ++stride;
-    const size_t rings = m.positions.size() >= 2 * stride ? (m.positions.size() - 2 * stride) / stride : 0;
-    const size_t sides = stride > 1 ? stride - 1 : 1;
-    std::vector<Vec3f> axis(rings, Vec3f::Zero());
-    for (const TriangleMesh& other : plies)
-      for (size_t k = 0; k < rings && (k + 1) * stride <= other.positions.size(); ++k) {
-        Vec3f c = Vec3f::Zero();
-        for (size_t i = 0; i < sides; ++i) c += other.positions[k * stride + i];
-        axis[k] += c / static_cast<float>(sides * plies.size());
-      }
-    for (size_t v = 0; v < m.positions.size(); ++v) {
-      const size_t k = v / stride;
-      if (k >= rings) {  // a cap
-        positions.push_back(m.positions[v]);
-        normals.push_back(m.normals[v]);
-        continue;
-      }
-      const Vec3f along = axis[std::min(k + 1, rings - 1)] - axis[k == 0 ? 0 : k - 1];
-      const Vec3f t = along.norm() > 0.0F ? along.normalized() : Vec3f::Zero();
-      Vec3f out = m.positions[v] - axis[k];
-      out -= t * out.dot(t);
-      // A vertex on the axis (where the plies meet) looks the way its own normal does.
-      if (out.norm() < 1e-3F * radius) out = m.normals[v] - t * m.normals[v].dot(t);
-      if (out.norm() == 0.0F) out = m.normals[v];
-      out.normalize();
+  for (size_t k = 0; k < rings; ++k)
+    for (size_t d = 0; d < kDirections; ++d) {
+      const float angle = 2.0F * std::numbers::pi_v<float> * static_cast<float>(d) / kDirections;
+      const Vec3f out = std::cos(angle) * across[k] + std::sin(angle) * across2[k];
       positions.push_back(axis[k] + radius * out);
       normals.push_back(out);
     }
-  }
-  return bakeCourseOcclusion(fabric, course, positions, normals, diameter, ao);
+  for (const TriangleMesh& m : plies)
+    for (size_t v = rings * stride; v < m.positions.size(); ++v) {
+      positions.push_back(m.positions[v]);
+      normals.push_back(m.normals[v]);
+    }
+  const std::vector<float> baked = bakeCourseOcclusion(fabric, course, positions, normals, diameter, ao);
+
+  std::vector<float> result;
+  size_t cap = rings * kDirections;
+  for (const TriangleMesh& m : plies)
+    for (size_t v = 0; v < m.positions.size(); ++v) {
+      const size_t k = v / stride;
+      if (k >= rings) {
+        result.push_back(baked[cap++]);
+        continue;
+      }
+      Vec3f out = m.positions[v] - axis[k];
+      // A vertex on the axis (where the plies meet) looks the way its own normal does.
+      if ((out - tangent[k] * out.dot(tangent[k])).norm() < 1e-3F * radius) out = m.normals[v];
+      float turn = std::atan2(out.dot(across2[k]), out.dot(across[k])) /
+                   (2.0F * std::numbers::pi_v<float>) * kDirections;
+      if (turn < 0.0F) turn += kDirections;
+      const auto below = static_cast<size_t>(turn) % kDirections;
+      const float f = turn - std::floor(turn);
+      result.push_back((1.0F - f) * baked[k * kDirections + below] +
+                       f * baked[k * kDirections + (below + 1) % kDirections]);
+    }
+  return result;
 }
 
 // One batch holding every ply of one yarn piece, in world coordinates (one instance at 0).
