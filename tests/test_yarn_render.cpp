@@ -290,7 +290,7 @@ TEST_F(YarnBoard, PliesAreOccludedByTheNeighbouringYarns) {
   for (int trial = 0; trial < trials; ++trial) {
     FabricSpec spec;
     spec.courses = 4;
-    spec.wales = 3;
+    spec.wales = 5;  // wide enough that the inner loops take the baked repeat's values
     spec.yarnStructure.plies = 2 + static_cast<int>(rng() % 3);
     spec.yarnStructure.direction = rng() % 2 ? TwistDirection::S : TwistDirection::Z;
     const Fabric fabric(spec);

@@ -141,7 +141,7 @@ std::vector<Vec3f> alongTangents(const TriangleMesh& m) {
 // once in kDirections directions and a vertex interpolates between the two about its own, which
 // costs rings x kDirections bakes whatever the plies and their sides. The caps are baked at their
 // own position and normal.
-std::vector<float> plyYarnOcclusion(const Fabric& fabric, int course,
+std::vector<float> plyYarnOcclusion(const Fabric& fabric, int course, int slot,
                                     const std::vector<TriangleMesh>& plies, double diameter,
                                     const OcclusionOptions& ao) {
   constexpr size_t kDirections = 12;
@@ -171,10 +171,31 @@ std::vector<float> plyYarnOcclusion(const Fabric& fabric, int course,
     across[k] = tangent[k].cross(helper).normalized();
     across2[k] = tangent[k].cross(across[k]);
   }
+  // The yarn's axis repeats with the fabric's wale repeat, and so do its neighbours away from the
+  // fabric's sides: only loop 0, one repeat after it and the last loop are baked, the loops
+  // between take the ring at the same place in that repeat (whole repeats earlier).
+  const auto wales = static_cast<size_t>(fabric.wales());
+  const auto period = static_cast<size_t>(fabric.repeatWales());
+  const size_t perLoop = rings > 1 ? (rings - 1) / wales : 0;
+  const bool repeats = perLoop > 0 && (rings - 1) == wales * perLoop && wales >= period + 3 &&
+                       period % static_cast<size_t>(fabric.coursePath(course, slot).columns()) == 0;
+  std::vector<size_t> source(rings);  // ring k's values are those baked for ring source[k]
+  std::vector<size_t> bakedRings;
+  std::vector<size_t> slotOf(rings, 0);
+  for (size_t k = 0; k < rings; ++k) {
+    const size_t loop = std::min(k / std::max<size_t>(perLoop, 1), wales - 1);
+    if (repeats && loop > period && loop + 1 < wales) {
+      source[k] = k - ((loop - 1) / period) * period * perLoop;
+      continue;
+    }
+    source[k] = k;
+    slotOf[k] = bakedRings.size();
+    bakedRings.push_back(k);
+  }
   const float radius = static_cast<float>(0.5 * diameter);
   std::vector<Vec3f> positions;
   std::vector<Vec3f> normals;
-  for (size_t k = 0; k < rings; ++k)
+  for (const size_t k : bakedRings)
     for (size_t d = 0; d < kDirections; ++d) {
       const float angle = 2.0F * std::numbers::pi_v<float> * static_cast<float>(d) / kDirections;
       const Vec3f out = std::cos(angle) * across[k] + std::sin(angle) * across2[k];
@@ -189,7 +210,7 @@ std::vector<float> plyYarnOcclusion(const Fabric& fabric, int course,
   const std::vector<float> baked = bakeCourseOcclusion(fabric, course, positions, normals, diameter, ao);
 
   std::vector<float> result;
-  size_t cap = rings * kDirections;
+  size_t cap = bakedRings.size() * kDirections;
   for (const TriangleMesh& m : plies)
     for (size_t v = 0; v < m.positions.size(); ++v) {
       const size_t k = v / stride;
@@ -205,8 +226,8 @@ std::vector<float> plyYarnOcclusion(const Fabric& fabric, int course,
       if (turn < 0.0F) turn += kDirections;
       const auto below = static_cast<size_t>(turn) % kDirections;
       const float f = turn - std::floor(turn);
-      result.push_back((1.0F - f) * baked[k * kDirections + below] +
-                       f * baked[k * kDirections + (below + 1) % kDirections]);
+      const size_t at = slotOf[source[k]] * kDirections;
+      result.push_back((1.0F - f) * baked[at + below] + f * baked[at + (below + 1) % kDirections]);
     }
   return result;
 }
@@ -257,7 +278,7 @@ void addPlyMeshes(Scene& scene, const Fabric& fabric, const SceneOptions& option
     if (options.ambientOcclusion) {
       OcclusionOptions ao;
       if (options.view == View::Loop) ao.courseReach = 0;  // drawn alone
-      between = plyYarnOcclusion(fabric, course, plies, y.diameter, ao);
+      between = plyYarnOcclusion(fabric, course, slot, plies, y.diameter, ao);
     }
     scene.meshes.push_back(plyBatch(std::move(plies), y.diameter, y.color,
                                     static_cast<std::uint32_t>(course), options.ambientOcclusion,
