@@ -139,7 +139,7 @@ std::vector<Vec3f> alongTangents(const TriangleMesh& m) {
 // ring centre), on the yarn's surface with its normal straight out, so the plies darken where
 // another yarn passes close as the tube does. The plies share their rings, so each ring is baked
 // once in kDirections directions and a vertex interpolates between the two about its own, which
-// costs rings x kDirections bakes whatever the plies and their sides. The caps are baked at their
+// costs at most rings x kDirections bakes whatever the plies and their sides. The caps are baked at their
 // own position and normal.
 std::vector<float> plyYarnOcclusion(const Fabric& fabric, int course, int slot,
                                     const std::vector<TriangleMesh>& plies, double diameter,
@@ -173,11 +173,13 @@ std::vector<float> plyYarnOcclusion(const Fabric& fabric, int course, int slot,
   }
   // The yarn's axis repeats with the fabric's wale repeat, and so do its neighbours away from the
   // fabric's sides: only loop 0, one repeat after it and the last loop are baked, the loops
-  // between take the ring at the same place in that repeat (whole repeats earlier).
+  // between take the ring at the same place in that repeat (whole repeats earlier). Not so for a
+  // two-layer fabric, whose courses close round a tube.
   const auto wales = static_cast<size_t>(fabric.wales());
   const auto period = static_cast<size_t>(fabric.repeatWales());
   const size_t perLoop = rings > 1 ? (rings - 1) / wales : 0;
-  const bool repeats = perLoop > 0 && (rings - 1) == wales * perLoop && wales >= period + 3 &&
+  const bool repeats = !fabric.isTwoLayer() && perLoop > 0 && (rings - 1) == wales * perLoop &&
+                       wales >= period + 3 &&
                        period % static_cast<size_t>(fabric.coursePath(course, slot).columns()) == 0;
   std::vector<size_t> source(rings);  // ring k's values are those baked for ring source[k]
   std::vector<size_t> bakedRings;
