@@ -77,8 +77,8 @@ void addLoopMeshes(Scene& scene, const Fabric& fabric, const SceneOptions& optio
 
 // Plies of one yarn share their rings (same frames, same sides): the yarn's axis at ring k is the
 // mean of the plies' ring centres. A vertex facing that axis faces the other plies, in the crevice
-// where they press together; it is darkened by how squarely it faces it. This stands in for the
-// baked ambient occlusion, whose occluders are whole yarns.
+// where they press together; it is darkened by how squarely it faces it. The baked occlusion,
+// whose occluders are whole yarns, cannot see this (plyYarnOcclusion adds that one).
 std::vector<float> plyCreviceOcclusion(const std::vector<TriangleMesh>& plies) {
   std::vector<float> out;
   if (plies.empty()) return out;
@@ -134,13 +134,120 @@ std::vector<Vec3f> alongTangents(const TriangleMesh& m) {
   return out;
 }
 
+// Ply detail's occlusion between yarns, from the bake the tube's cells get: each ply vertex gets
+// the occlusion of the tube vertex in the same direction from the yarn's axis (the plies' mean
+// ring centre), on the yarn's surface with its normal straight out, so the plies darken where
+// another yarn passes close as the tube does. The plies share their rings, so each ring is baked
+// once in kDirections directions and a vertex interpolates between the two about its own, which
+// costs at most rings x kDirections bakes whatever the plies and their sides. The caps are baked at their
+// own position and normal.
+std::vector<float> plyYarnOcclusion(const Fabric& fabric, int course, int slot,
+                                    const std::vector<TriangleMesh>& plies, double diameter,
+                                    const OcclusionOptions& ao) {
+  constexpr size_t kDirections = 12;
+  if (plies.empty()) return {};
+  const TriangleMesh& first = plies.front();
+  size_t stride = 1;
+  while (stride < first.uvs.size() && first.uvs[stride].x() == first.uvs[0].x()) ++stride;
+  const size_t rings =
+      first.positions.size() >= 2 * stride ? (first.positions.size() - 2 * stride) / stride : 0;
+  const size_t sides = stride > 1 ? stride - 1 : 1;
+  for (const TriangleMesh& m : plies)
+    if (m.positions.size() != first.positions.size())
+      throw NumericalError("the plies of one yarn should share their rings");
+  std::vector<Vec3f> axis(rings, Vec3f::Zero());
+  for (const TriangleMesh& m : plies)
+    for (size_t k = 0; k < rings; ++k) {
+      Vec3f c = Vec3f::Zero();
+      for (size_t i = 0; i < sides; ++i) c += m.positions[k * stride + i];
+      axis[k] += c / static_cast<float>(sides * plies.size());
+    }
+  // Each ring's frame: the tangent and two directions across it.
+  std::vector<Vec3f> tangent(rings), across(rings), across2(rings);
+  for (size_t k = 0; k < rings; ++k) {
+    const Vec3f along = axis[std::min(k + 1, rings - 1)] - axis[k == 0 ? 0 : k - 1];
+    tangent[k] = along.norm() > 0.0F ? along.normalized() : Vec3f::UnitX();
+    const Vec3f helper = std::abs(tangent[k].x()) < 0.9F ? Vec3f::UnitX() : Vec3f::UnitY();
+    across[k] = tangent[k].cross(helper).normalized();
+    across2[k] = tangent[k].cross(across[k]);
+  }
+  // The yarn's axis repeats with the fabric's wale repeat, and so do its neighbours away from the
+  // fabric's sides: only loop 0, one repeat after it and the last loop are baked, the loops
+  // between take the ring at the same place in that repeat (whole repeats earlier). Not so for a
+  // two-layer fabric, whose courses close round a tube.
+  const auto wales = static_cast<size_t>(fabric.wales());
+  const auto period = static_cast<size_t>(fabric.repeatWales());
+  const size_t perLoop = rings > 1 ? (rings - 1) / wales : 0;
+  const bool repeats = !fabric.isTwoLayer() && perLoop > 0 && (rings - 1) == wales * perLoop &&
+                       wales >= period + 3 &&
+                       period % static_cast<size_t>(fabric.coursePath(course, slot).columns()) == 0;
+  std::vector<size_t> source(rings);  // ring k's values are those baked for ring source[k]
+  std::vector<size_t> bakedRings;
+  std::vector<size_t> slotOf(rings, 0);
+  for (size_t k = 0; k < rings; ++k) {
+    const size_t loop = std::min(k / std::max<size_t>(perLoop, 1), wales - 1);
+    if (repeats && loop > period && loop + 1 < wales) {
+      source[k] = k - ((loop - 1) / period) * period * perLoop;
+      continue;
+    }
+    source[k] = k;
+    slotOf[k] = bakedRings.size();
+    bakedRings.push_back(k);
+  }
+  const float radius = static_cast<float>(0.5 * diameter);
+  std::vector<Vec3f> positions;
+  std::vector<Vec3f> normals;
+  for (const size_t k : bakedRings)
+    for (size_t d = 0; d < kDirections; ++d) {
+      const float angle = 2.0F * std::numbers::pi_v<float> * static_cast<float>(d) / kDirections;
+      const Vec3f out = std::cos(angle) * across[k] + std::sin(angle) * across2[k];
+      positions.push_back(axis[k] + radius * out);
+      normals.push_back(out);
+    }
+  for (const TriangleMesh& m : plies)
+    for (size_t v = rings * stride; v < m.positions.size(); ++v) {
+      positions.push_back(m.positions[v]);
+      normals.push_back(m.normals[v]);
+    }
+  const std::vector<float> baked = bakeCourseOcclusion(fabric, course, positions, normals, diameter, ao);
+
+  std::vector<float> result;
+  size_t cap = bakedRings.size() * kDirections;
+  for (const TriangleMesh& m : plies)
+    for (size_t v = 0; v < m.positions.size(); ++v) {
+      const size_t k = v / stride;
+      if (k >= rings) {
+        result.push_back(baked[cap++]);
+        continue;
+      }
+      Vec3f out = m.positions[v] - axis[k];
+      // A vertex on the axis (where the plies meet) looks the way its own normal does.
+      if ((out - tangent[k] * out.dot(tangent[k])).norm() < 1e-3F * radius) out = m.normals[v];
+      float turn = std::atan2(out.dot(across2[k]), out.dot(across[k])) /
+                   (2.0F * std::numbers::pi_v<float>) * kDirections;
+      if (turn < 0.0F) turn += kDirections;
+      const auto below = static_cast<size_t>(turn) % kDirections;
+      const float f = turn - std::floor(turn);
+      const size_t at = slotOf[source[k]] * kDirections;
+      result.push_back((1.0F - f) * baked[at + below] + f * baked[at + (below + 1) % kDirections]);
+    }
+  return result;
+}
+
 // One batch holding every ply of one yarn piece, in world coordinates (one instance at 0).
-// `grooves`: the fibre grooves' phase per vertex, or none.
+// `grooves`: the fibre grooves' phase per vertex, or none. `yarnOcclusion`: the occlusion between
+// yarns per vertex (plyYarnOcclusion), or empty; the crevice between the plies darkens on top.
 MeshBatch plyBatch(std::vector<TriangleMesh> plies, double diameter, const Rgb& color,
-                   std::uint32_t course, bool occlusion, const std::optional<FibreGrooves>& grooves) {
+                   std::uint32_t course, bool occlusion, const std::optional<FibreGrooves>& grooves,
+                   const std::vector<float>& yarnOcclusion = {}) {
   MeshBatch batch;
   batch.diameter = diameter;
-  if (occlusion) batch.occlusion = plyCreviceOcclusion(plies);
+  if (occlusion) {
+    batch.occlusion = plyCreviceOcclusion(plies);
+    if (yarnOcclusion.size() == batch.occlusion.size())
+      for (size_t v = 0; v < yarnOcclusion.size(); ++v)
+        batch.occlusion[v] = 1.0F - (1.0F - batch.occlusion[v]) * (1.0F - yarnOcclusion[v]);
+  }
   for (const TriangleMesh& m : plies) {
     const std::vector<Vec3f> along = alongTangents(m);
     batch.tangents.insert(batch.tangents.end(), along.begin(), along.end());
@@ -169,9 +276,15 @@ void addPlyMeshes(Scene& scene, const Fabric& fabric, const SceneOptions& option
     const Yarn& y = fabric.courseYarn(course, slot);
     std::optional<FibreGrooves> grooves;
     if (options.fibreGrooves) grooves = fibreGrooves(fabric, y.diameter);
+    std::vector<float> between;
+    if (options.ambientOcclusion) {
+      OcclusionOptions ao;
+      if (options.view == View::Loop) ao.courseReach = 0;  // drawn alone
+      between = plyYarnOcclusion(fabric, course, slot, plies, y.diameter, ao);
+    }
     scene.meshes.push_back(plyBatch(std::move(plies), y.diameter, y.color,
                                     static_cast<std::uint32_t>(course), options.ambientOcclusion,
-                                    grooves));
+                                    grooves, between));
     scene.bounds.add(meshBounds(scene.meshes.back().mesh));
   }
 }
