@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <random>
 #include <set>
 #include <sstream>
@@ -1078,6 +1079,56 @@ TEST(InstancedGlb, UnderSixtyFourBytesALoopAtOneHundredSquare) {
   const double perLoop = static_cast<double>(out.str().size()) / 10000.0;
   EXPECT_LT(perLoop, 64.0) << out.str().size() << " bytes";
   EXPECT_GT(perLoop, 12.0) << "a translation alone is 12 bytes";
+}
+
+// The stitch grid is the one source of the yarns: in colourwork the flattened GLB (one mesh a yarn
+// piece) and the instanced GLB (one translation a cell) give every colour the same course paths.
+// (They disagreed: the flattened exports read the yarn of cell (i, 0) for the whole course.)
+TEST(InstancedGlb, ColourworkAgreesWithTheFlattenedExport) {
+  TempDir dir;
+  FabricSpec spec;
+  spec.courses = 4;
+  spec.wales = 6;
+  spec.courseColors = {Rgb{0.8F, 0.1F, 0.1F}, Rgb{0.1F, 0.2F, 0.7F}};
+  spec.colorwork = parseColorChartText("011\n100\n", "cw.txt");
+  const Fabric fabric(spec);
+  // Expected from the fabric: the course paths of each colour.
+  std::map<std::string, int> paths;
+  for (int i = 0; i < fabric.courses(); ++i)
+    for (int slot = 0; slot < fabric.courseYarnCount(i); ++slot) {
+      const Rgb& c = fabric.courseYarn(i, slot).color;
+      ++paths[std::to_string(c.r) + "," + std::to_string(c.g) + "," + std::to_string(c.b)];
+    }
+  ASSERT_EQ(paths.size(), 2u);
+
+  const fs::path flat = dir.path() / "flat.glb";
+  exportFabric(fabric, smallSweep(), flat);
+  std::map<std::string, int> piecesOf;  // material name -> yarn pieces
+  for (const auto& [mesh, material] : readWithAssimp(flat, 0).meshMaterials) ++piecesOf[material];
+
+  std::ostringstream out;
+  writeInstancedGlb(out, fabric, smallSweep());
+  const json doc = glbJson(out.str());
+  std::map<std::string, size_t> cellsOf;  // material name -> instanced cells
+  for (const json& node : doc["nodes"]) {
+    const json& primitive = doc["meshes"][node["mesh"].get<size_t>()]["primitives"][0];
+    const std::string material =
+        doc["materials"][primitive["material"].get<size_t>()]["name"].get<std::string>();
+    const size_t accessor =
+        node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"]["TRANSLATION"].get<size_t>();
+    cellsOf[material] += doc["accessors"][accessor]["count"].get<size_t>();
+  }
+  ASSERT_EQ(piecesOf.size(), 2u) << out.str().size();
+  ASSERT_EQ(cellsOf.size(), 2u);
+  std::multiset<int> expected;
+  for (const auto& [colour, n] : paths) expected.insert(n);
+  std::multiset<int> flatCounts;
+  for (const auto& [material, n] : piecesOf) {
+    flatCounts.insert(n);
+    ASSERT_TRUE(cellsOf.count(material)) << material << " only in the flattened export";
+    EXPECT_EQ(cellsOf[material], static_cast<size_t>(n * fabric.wales())) << material;
+  }
+  EXPECT_EQ(flatCounts, expected);
 }
 
 TEST(InstancedGlb, OtherFormatsRefuseInstancing) {
