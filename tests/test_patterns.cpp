@@ -21,6 +21,7 @@
 #include "knitsim/spec/spec.hpp"
 #include "knitsim/stitch/chart.hpp"
 #include "knitsim/stitch/colorwork.hpp"
+#include "crossings_check.hpp"
 #include "process.hpp"
 #include "test_support.hpp"
 
@@ -32,47 +33,10 @@ using test::testSeed;
 
 bool holds(StitchType t) { return t == StitchType::Tuck || t == StitchType::Miss; }
 
-// A yarn stretch sampled in the xy projection, with its parameters (wale units).
-struct Stretch {
-  std::vector<Vec3> points;
-  std::vector<double> u;
-};
-
-Stretch sampleStretch(const Fabric& f, int course, int slot, double u0, double u1, int samples) {
-  Stretch s;
-  for (int k = 0; k <= samples; ++k) {
-    const double u = u0 + (u1 - u0) * k / samples;
-    s.points.push_back(f.coursePoint(course, u, slot));
-    s.u.push_back(u);
-  }
-  return s;
-}
-
-struct Crossing {
-  double ua, ub;  // parameters on a and b
-  double za, zb;  // heights there
-};
-
-// Every crossing of two stretches seen from the front (segment intersections in xy).
-std::vector<Crossing> crossings(const Stretch& a, const Stretch& b) {
-  std::vector<Crossing> out;
-  for (size_t i = 0; i + 1 < a.points.size(); ++i) {
-    const Vec2 p = a.points[i].head<2>(), r = a.points[i + 1].head<2>() - p;
-    for (size_t j = 0; j + 1 < b.points.size(); ++j) {
-      const Vec2 q = b.points[j].head<2>(), s = b.points[j + 1].head<2>() - q;
-      const double den = r.x() * s.y() - r.y() * s.x();
-      if (std::abs(den) < 1e-15) continue;
-      const Vec2 qp = q - p;
-      const double t = (qp.x() * s.y() - qp.y() * s.x()) / den;
-      const double v = (qp.x() * r.y() - qp.y() * r.x()) / den;
-      if (t < 0.0 || t >= 1.0 || v < 0.0 || v >= 1.0) continue;
-      out.push_back({a.u[i] + t * (a.u[i + 1] - a.u[i]), b.u[j] + v * (b.u[j + 1] - b.u[j]),
-                     a.points[i].z() + t * (a.points[i + 1].z() - a.points[i].z()),
-                     b.points[j].z() + v * (b.points[j + 1].z() - b.points[j].z())});
-    }
-  }
-  return out;
-}
+using test::Crossing;
+using test::crossings;
+using test::sampleStretch;
+using test::Stretch;
 
 std::string describe(const StitchChart& chart) {
   std::ostringstream s;
