@@ -1,7 +1,9 @@
 #pragma once
 // Crossings of yarn stretches in the xy projection (the front view), shared by the tests that check
-// the knit/purl/tuck conventions of charts and of relaxed fabrics.
+// the knit/purl/tuck conventions of charts and of relaxed fabrics, and the heads of loops.
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -15,7 +17,7 @@ struct Stretch {
   std::vector<double> u;
 };
 
-Stretch sampleStretch(const Fabric& f, int course, int slot, double u0, double u1, int samples) {
+inline Stretch sampleStretch(const Fabric& f, int course, int slot, double u0, double u1, int samples) {
   Stretch s;
   for (int k = 0; k <= samples; ++k) {
     const double u = u0 + (u1 - u0) * k / samples;
@@ -31,7 +33,7 @@ struct Crossing {
 };
 
 // Every crossing of two stretches seen from the front (segment intersections in xy).
-std::vector<Crossing> crossings(const Stretch& a, const Stretch& b) {
+inline std::vector<Crossing> crossings(const Stretch& a, const Stretch& b) {
   std::vector<Crossing> out;
   for (size_t i = 0; i + 1 < a.points.size(); ++i) {
     const Vec2 p = a.points[i].head<2>(), r = a.points[i + 1].head<2>() - p;
@@ -49,6 +51,26 @@ std::vector<Crossing> crossings(const Stretch& a, const Stretch& b) {
     }
   }
   return out;
+}
+
+// The face yarn's slot at cell (i, j).
+inline int faceSlot(const Fabric& f, int i, int j) {
+  return f.pattern().course(i).faceSlot[static_cast<size_t>(j % f.repeatWales())];
+}
+
+// The head of a loop: the part of its cell within 0.2126·H of its top (Table I's P3 .. P5 for a
+// loop of ordinary height; the same top part of a loop held tall by tucks or misses).
+inline std::array<double, 2> headRange(const Fabric& f, int course, int slot, int wale) {
+  constexpr int kSteps = 400;
+  double top = -1e300;
+  for (int k = 0; k <= kSteps; ++k) top = std::max(top, f.coursePoint(course, wale + double(k) / kSteps, slot).y());
+  const double below = top - (1.0 - 0.7874) * f.loop().loopHeight;
+  double first = wale + 1.0, last = wale;
+  for (int k = 0; k <= kSteps; ++k) {
+    const double u = wale + double(k) / kSteps;
+    if (f.coursePoint(course, u, slot).y() >= below) first = std::min(first, u), last = std::max(last, u);
+  }
+  return {first, last};
 }
 
 }  // namespace knitsim::test

@@ -32,23 +32,8 @@ using test::crossings;
 using test::sampleStretch;
 using test::Stretch;
 
-int faceSlot(const Fabric& f, int i, int j) {
-  return f.pattern().course(i).faceSlot[static_cast<size_t>(j % f.repeatWales())];
-}
-
-// The head of a loop: its highest part, within 0.2126·H of its top (Table I's P3 .. P5).
-std::array<double, 2> headRange(const Fabric& f, int course, int slot, int wale) {
-  constexpr int kSteps = 400;
-  double top = -1e300;
-  for (int k = 0; k <= kSteps; ++k) top = std::max(top, f.coursePoint(course, wale + double(k) / kSteps, slot).y());
-  const double below = top - (1.0 - 0.7874) * f.loop().loopHeight;
-  double first = wale + 1.0, last = wale;
-  for (int k = 0; k <= kSteps; ++k) {
-    const double u = wale + double(k) / kSteps;
-    if (f.coursePoint(course, u, slot).y() >= below) first = std::min(first, u), last = std::max(last, u);
-  }
-  return {first, last};
-}
+using test::faceSlot;
+using test::headRange;
 
 // Knit legs in front of every head they are pulled through, purl legs behind; returns the
 // crossings checked.

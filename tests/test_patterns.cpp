@@ -44,25 +44,8 @@ std::string describe(const StitchChart& chart) {
   return s.str();
 }
 
-// The face yarn's slot at cell (i, j).
-int faceSlot(const Fabric& f, int i, int j) {
-  return f.pattern().course(i).faceSlot[static_cast<size_t>(j % f.repeatWales())];
-}
-
-// The head of a loop: the part of its cell within 0.2126·H of its top (Table I's P3 .. P5 for a
-// loop of ordinary height; the same top part of a loop held tall by tucks or misses).
-std::array<double, 2> headRange(const Fabric& f, int course, int slot, int wale) {
-  constexpr int kSteps = 400;
-  double top = -1e300;
-  for (int k = 0; k <= kSteps; ++k) top = std::max(top, f.coursePoint(course, wale + double(k) / kSteps, slot).y());
-  const double below = top - (1.0 - 0.7874) * f.loop().loopHeight;
-  double first = wale + 1.0, last = wale;
-  for (int k = 0; k <= kSteps; ++k) {
-    const double u = wale + double(k) / kSteps;
-    if (f.coursePoint(course, u, slot).y() >= below) first = std::min(first, u), last = std::max(last, u);
-  }
-  return {first, last};
-}
+using test::faceSlot;
+using test::headRange;
 
 // Checks the knit/purl/tuck conventions of every cell of the fabric; returns the number of
 // head crossings checked.
