@@ -33,6 +33,7 @@
 #include "knitsim/stitch/knitout.hpp"
 #include "knitsim/stitch/knitout_layers.hpp"
 #include "knitsim/surface/sweep.hpp"
+#include "crossings_check.hpp"
 #include "process.hpp"
 #include "test_support.hpp"
 
@@ -129,47 +130,12 @@ std::vector<Cell> cellsOf(const TwoLayerBody& body, size_t loops) {
   return out;
 }
 
-struct Stretch {
-  std::vector<Vec3> points;
-};
-Stretch sample(const Fabric& f, int course, double u0, double u1, int samples) {
-  Stretch s;
-  for (int k = 0; k <= samples; ++k) s.points.push_back(f.coursePoint(course, u0 + (u1 - u0) * k / samples));
-  return s;
-}
+using test::Stretch;
 
-// Heights of a and b where they cross in the xy projection.
-std::vector<std::pair<double, double>> crossings(const Stretch& a, const Stretch& b) {
-  std::vector<std::pair<double, double>> out;
-  for (size_t i = 0; i + 1 < a.points.size(); ++i) {
-    const Vec2 p = a.points[i].head<2>(), r = a.points[i + 1].head<2>() - p;
-    for (size_t j = 0; j + 1 < b.points.size(); ++j) {
-      const Vec2 q = b.points[j].head<2>(), s = b.points[j + 1].head<2>() - q;
-      const double den = r.x() * s.y() - r.y() * s.x();
-      if (std::abs(den) < 1e-15) continue;
-      const Vec2 qp = q - p;
-      const double t = (qp.x() * s.y() - qp.y() * s.x()) / den;
-      const double v = (qp.x() * r.y() - qp.y() * r.x()) / den;
-      if (t < 0.0 || t >= 1.0 || v < 0.0 || v >= 1.0) continue;
-      out.emplace_back(a.points[i].z() + t * (a.points[i + 1].z() - a.points[i].z()),
-                       b.points[j].z() + v * (b.points[j + 1].z() - b.points[j].z()));
-    }
-  }
-  return out;
-}
-
-// The head of the loop in cell (course, cell): the part of its cell within 0.2126·H of its top.
+// The head of the loop in cell (course, cell), sampled.
 Stretch headOf(const Fabric& f, int course, int cell) {
-  constexpr int kSteps = 400;
-  double top = -1e300;
-  for (int k = 0; k <= kSteps; ++k) top = std::max(top, f.coursePoint(course, cell + double(k) / kSteps).y());
-  const double below = top - (1.0 - 0.7874) * f.loop().loopHeight;
-  double first = cell + 1.0, last = cell;
-  for (int k = 0; k <= kSteps; ++k) {
-    const double u = cell + double(k) / kSteps;
-    if (f.coursePoint(course, u).y() >= below) first = std::min(first, u), last = std::max(last, u);
-  }
-  return sample(f, course, first, last, 80);
+  const std::array<double, 2> range = test::headRange(f, course, 0, cell);
+  return test::sampleStretch(f, course, 0, range[0], range[1], 80);
 }
 
 // Every loop whose parent on its needle is drawn too: its legs cross the parent's head (at least
@@ -186,18 +152,18 @@ int checkLegsThroughHeads(const Fabric& f, const knitout::StitchGraph& graph, co
       for (const int p : loop.parents) {
         const Cell parent = cells[static_cast<size_t>(p)];
         if (parent.course < 0 || parent.course >= f.courses()) continue;  // the cast-on: not drawn
-        const Stretch legs = sample(f, here.course, here.cell, here.cell + 1, 160);
+        const Stretch legs = test::sampleStretch(f, here.course, 0, here.cell, here.cell + 1, 160);
         const Stretch head = headOf(f, parent.course, parent.cell);
-        const auto xs = crossings(legs, head);
+        const auto xs = test::crossings(legs, head);
         EXPECT_GE(xs.size(), 2u) << what << ": the legs of loop " << l.loop << " (line " << loop.line
                                  << ") should cross the head of loop " << p;
-        for (const auto& [za, zb] : xs) {
+        for (const test::Crossing& x : xs) {
           ++checked;
           if (!l.back) {
-            EXPECT_GT(za, zb) << what << ": front-bed loop " << l.loop << " (line " << loop.line
+            EXPECT_GT(x.za, x.zb) << what << ": front-bed loop " << l.loop << " (line " << loop.line
                               << ") lies behind the head of its parent " << p;
           } else {
-            EXPECT_LT(za, zb) << what << ": back-bed loop " << l.loop << " (line " << loop.line
+            EXPECT_LT(x.za, x.zb) << what << ": back-bed loop " << l.loop << " (line " << loop.line
                               << ") lies in front of the head of its parent " << p;
           }
         }
