@@ -10,6 +10,7 @@
 
 #include "knitsim/errors.hpp"
 #include "knitsim/spec/spec.hpp"
+#include "../number_text.hpp"
 #include "knitsim/spec/yarn_structure.hpp"
 
 namespace knitsim {
@@ -18,11 +19,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string numberText(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+using detail::numberText;
 
 // Typical figures of five commercial yarn types; docs/rendering.md ("Yarn presets") gives each
 // figure's source. Twist factors are metric, αm = turns/m / sqrt(Nm) (αm ≈ 30.25 αe).

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "knitsim/errors.hpp"
+#include "../number_text.hpp"
 #include "parallel_pieces.hpp"
 
 namespace knitsim {
@@ -20,11 +21,7 @@ using std::numbers::pi;
 
 size_t idx(long i) { return static_cast<size_t>(i); }
 
-std::string numberText(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+using detail::numberText;
 
 // A twist direction's sense of rotation about the tangent: Z is a right-handed helix.
 double handedness(TwistDirection d) { return d == TwistDirection::Z ? 1.0 : -1.0; }

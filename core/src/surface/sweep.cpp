@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "knitsim/errors.hpp"
+#include "../number_text.hpp"
 #include "parallel_pieces.hpp"
 
 namespace knitsim {
@@ -25,11 +26,7 @@ using std::numbers::pi;
 
 size_t idx(long i) { return static_cast<size_t>(i); }
 
-std::string numberText(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+using detail::numberText;
 
 void requireDiameter(double diameter) {
   if (!std::isfinite(diameter) || diameter <= 0.0)
