@@ -9,6 +9,7 @@
 
 #include "knitsim/geometry/nurbs.hpp"
 #include "process.hpp"
+#include "temp_dir.hpp"
 
 namespace knitsim {
 namespace {
@@ -32,20 +33,10 @@ std::string describe(const ProcessResult& r) {
          "\nstderr: " + r.err;
 }
 
-class TempDir {
+// Each test file's scratch folders carry its own prefix.
+class TempDir : public test::TempDir {
  public:
-  TempDir() : path_(fs::temp_directory_path() / ("knitsim_cli_" + std::to_string(::getpid()))) {
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  [[nodiscard]] fs::path file(const std::string& name, const std::string& text) const {
-    std::ofstream(path_ / name) << text;
-    return path_ / name;
-  }
-  [[nodiscard]] const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
+  TempDir() : test::TempDir("knitsim_cli") {}
 };
 
 TEST(Cli, PointsIsTableIInIdOrder) {

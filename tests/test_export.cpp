@@ -20,6 +20,7 @@
 #include "knitsim/io/export.hpp"
 #include "knitsim/surface/sweep.hpp"
 #include "process.hpp"
+#include "temp_dir.hpp"
 #include "test_support.hpp"
 
 namespace knitsim {
@@ -171,29 +172,10 @@ std::string objMtlName(const fs::path& obj) {
   return text.substr(start, text.find('\n', start) - start);
 }
 
-class TempDir {
+// Each test file's scratch folders carry its own prefix.
+class TempDir : public test::TempDir {
  public:
-  TempDir()
-      : path_(fs::temp_directory_path() /
-              ("knitsim_export_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++))) {
-    fs::create_directories(path_);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  [[nodiscard]] const fs::path& path() const { return path_; }
-  [[nodiscard]] std::set<std::string> entries() const {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(path_)) names.insert(e.path().filename().string());
-    return names;
-  }
-
- private:
-  static inline int counter_ = 0;
-  fs::path path_;
+  TempDir() : test::TempDir("knitsim_export") {}
 };
 
 // A small striped fabric: three courses, two colours (the third course repeats the first).

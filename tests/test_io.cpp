@@ -34,6 +34,7 @@
 #include "knitsim/io/export.hpp"
 #include "knitsim/io/io.hpp"
 #include "process.hpp"
+#include "temp_dir.hpp"
 
 namespace knitsim {
 namespace {
@@ -52,31 +53,10 @@ test::ProcessResult knitsim(const std::string& args) {
   return test::runCommand(shellQuoted(exe()) + " " + args);
 }
 
-class TempDir {
+// Each test file's scratch folders carry its own prefix.
+class TempDir : public test::TempDir {
  public:
-  TempDir()
-      : path_(fs::temp_directory_path() /
-              ("knitsim_io_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  [[nodiscard]] const fs::path& path() const { return path_; }
-  [[nodiscard]] fs::path operator/(const std::string& name) const { return path_ / name; }
-  [[nodiscard]] std::set<std::string> entries() const {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(path_)) names.insert(e.path().filename().string());
-    return names;
-  }
-
- private:
-  static inline int counter_ = 0;
-  fs::path path_;
+  TempDir() : test::TempDir("knitsim_io") {}
 };
 
 void writeText(const fs::path& path, const std::string& text) {

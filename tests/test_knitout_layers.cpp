@@ -35,6 +35,7 @@
 #include "knitsim/surface/sweep.hpp"
 #include "crossings_check.hpp"
 #include "process.hpp"
+#include "temp_dir.hpp"
 #include "test_support.hpp"
 
 namespace knitsim {
@@ -48,24 +49,10 @@ constexpr double kClearanceFraction = 0.5;
 
 const fs::path kData = fs::path(KNITSIM_SOURCE_DIR) / "tests" / "data" / "knitout";
 
-class TempDir {
+// Each test file's scratch folders carry its own prefix.
+class TempDir : public test::TempDir {
  public:
-  TempDir()
-      : path_(fs::temp_directory_path() /
-              ("knitsim_layers_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++))) {
-    fs::create_directories(path_);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  [[nodiscard]] const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-  static inline int counter_ = 0;
+  TempDir() : test::TempDir("knitsim_layers") {}
 };
 
 // A circular tube on needles 1..n of both beds: a knit cast-on (front left to right, back right to
