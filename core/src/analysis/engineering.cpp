@@ -15,27 +15,13 @@
 #include "knitsim/errors.hpp"
 #include "knitsim/machine/machine_settings.hpp"
 #include "knitsim/spec/spec.hpp"
+#include "../text.hpp"
 
 namespace knitsim {
 
 namespace {
 
 using nlohmann::json;
-
-std::string normalised(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (c == '_' || c == ' ') out.push_back('-');
-    else out.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
-  }
-  return out;
-}
-
-std::string str(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 std::size_t index(FabricState s) { return static_cast<std::size_t>(s); }
 
@@ -79,13 +65,13 @@ void appendNumber(std::string& line, double v) {
 
 void checkPositive(double v, const std::string& field, const std::string& what) {
   if (!std::isfinite(v) || v <= 0.0)
-    throw InvalidParameterError(field, "must be " + what + " greater than 0, got " + str(v));
+    throw InvalidParameterError(field, "must be " + what + " greater than 0, got " + detail::numberText(v));
 }
 
 }  // namespace
 
 FabricState parseFabricState(const std::string& text, const std::string& field) {
-  const std::string s = normalised(text);
+  const std::string s = detail::normalisedName(text);
   if (s == "greige" || s == "grey" || s == "gray") return FabricState::Greige;
   if (s == "dry-relaxed" || s == "dry") return FabricState::DryRelaxed;
   if (s == "wet-relaxed" || s == "wet") return FabricState::WetRelaxed;
@@ -193,7 +179,7 @@ DimensionalConstants parseDimensionalConstants(const json& object, const std::st
 
 DimensionalConstants loadDimensionalConstants(const std::string& value,
                                               const std::string& structure) {
-  const std::string v = normalised(value);
+  const std::string v = detail::normalisedName(value);
   if (v.empty() || v == "munden") return mundenDimensionalConstants();
   if (v == "physical")
     constantsError("'physical' takes the constants from the mechanics relaxation of the loop, "
@@ -277,7 +263,7 @@ EngineeringAnalysis analyzeEngineering(const EngineeringInputs& in,
     o.ks = k.ks.at(a.tightnessFactor);
     if (!(o.kc > 0.0) || !(o.kw > 0.0) || !(o.ks > 0.0) || !std::isfinite(o.kc + o.kw + o.ks))
       constantsError("the constants of " + toString(s) + " are not > 0 at tightness factor " +
-                     str(a.tightnessFactor));
+                     detail::numberText(a.tightnessFactor));
     o.coursesPerCm = o.kc / lCm;
     o.walesPerCm = o.kw / lCm;
     o.loopsPerCm2 = o.ks / (lCm * lCm);
@@ -610,7 +596,7 @@ void writeSweepJson(std::ostream& out, const std::vector<SweepAxis>& axes,
 void PlanTargets::validate() const {
   const auto nonNegative = [](const std::optional<double>& v, const char* field) {
     if (v && (!std::isfinite(*v) || *v < 0.0))
-      throw InvalidParameterError(field, "must be a finite number >= 0, got " + str(*v));
+      throw InvalidParameterError(field, "must be a finite number >= 0, got " + detail::numberText(*v));
   };
   nonNegative(gsm, "target_gsm");
   nonNegative(widthCm, "target_width");
@@ -629,8 +615,8 @@ PlanResult planFabric(const PlanRequest& r, const DimensionalConstants& constant
   if (!std::isfinite(r.minTightness) || !std::isfinite(r.maxTightness) || r.minTightness <= 0.0 ||
       r.maxTightness < r.minTightness)
     throw InvalidParameterError("tightness_range", "must be MIN:MAX with 0 < MIN <= MAX, got " +
-                                                       str(r.minTightness) + ":" +
-                                                       str(r.maxTightness));
+                                                       detail::numberText(r.minTightness) + ":" +
+                                                       detail::numberText(r.maxTightness));
   for (const double l : r.stitchLengthsMm)
     checkPositive(l, "stitch_lengths", "a finite length in mm");
   const PlanTargets& t = r.targets;

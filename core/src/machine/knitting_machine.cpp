@@ -6,9 +6,9 @@
 #include <charconv>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 
 #include "knitsim/errors.hpp"
+#include "../text.hpp"
 
 namespace knitsim {
 
@@ -21,12 +21,6 @@ std::string lower(const std::string& text) {
     out.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
   }
   return out;
-}
-
-std::string str(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
 }
 
 bool isPositiveWhole(double v, double limit) {
@@ -66,22 +60,22 @@ std::string toString(MachineType type) {
 
 void MachineSpec::validate() const {
   if (!std::isfinite(gauge) || gauge < kMinGauge || gauge > kMaxGauge)
-    throw InvalidParameterError("gauge", "must be from 3 to 60 needles per inch, got " + str(gauge));
+    throw InvalidParameterError("gauge", "must be from 3 to 60 needles per inch, got " + detail::numberText(gauge));
   if (!std::isfinite(diameter) || diameter < kMinMachineDiameter || diameter > kMaxMachineDiameter)
     throw InvalidParameterError("machine_diameter",
-                                "must be from 5 to 60 inches, got " + str(diameter));
+                                "must be from 5 to 60 inches, got " + detail::numberText(diameter));
   if (!isPositiveWhole(feeders, kMaxFeeders))
     throw InvalidParameterError("feeders", "must be a positive whole number up to 1000, got " +
-                                               str(feeders));
+                                               detail::numberText(feeders));
   if (!std::isfinite(rpm) || rpm < 0.0)
     throw InvalidParameterError("rpm", "must be a finite number of revolutions per minute >= 0, "
-                                       "got " + str(rpm));
+                                       "got " + detail::numberText(rpm));
   if (!std::isfinite(efficiency) || efficiency < 0.0 || efficiency > 1.0)
     throw InvalidParameterError("efficiency", "must be a fraction from 0 to 1, got " +
-                                                  str(efficiency));
+                                                  detail::numberText(efficiency));
   if (needles && !isPositiveWhole(*needles, kMaxNeedles))
     throw InvalidParameterError("needles", "must be a positive whole number up to 100000, got " +
-                                               str(*needles));
+                                               detail::numberText(*needles));
   if (type == MachineType::Flat && !needles)
     throw InvalidParameterError("needles", "a flat machine needs the needles in work "
                                            "(--needles N)");
@@ -116,7 +110,7 @@ Fibre parseFibre(const std::string& text) {
     const double w = percent / 100.0;
     const Fibre& cotton = kPresets[0];
     Fibre blend;
-    blend.name = "cotton/elastane:" + str(percent);
+    blend.name = "cotton/elastane:" + detail::numberText(percent);
     blend.density = 1.0 / ((1.0 - w) / cotton.density + w / kElastaneDensity);
     blend.moistureRegain = (1.0 - w) * cotton.moistureRegain + w * kElastaneRegain;
     return blend;

@@ -10,19 +10,11 @@
 #include "knitsim/errors.hpp"
 #include "knitsim/fabric.hpp"
 #include "knitsim/spec/spec.hpp"
+#include "../text.hpp"
 
 namespace knitsim {
 
 namespace {
-
-std::string normalised(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (c == '_' || c == ' ') out.push_back('-');
-    else out.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
-  }
-  return out;
-}
 
 [[noreturn]] void stitchLengthError(const std::string& message) {
   throw InvalidParameterError("stitch_length", message);
@@ -47,7 +39,7 @@ void checkLength(const char* field, double mm) {
 }  // namespace
 
 RelaxationState parseRelaxationState(const std::string& text) {
-  const std::string s = normalised(text);
+  const std::string s = detail::normalisedName(text);
   if (s == "dry-relaxed" || s == "dry") return RelaxationState::DryRelaxed;
   if (s == "wet-relaxed" || s == "wet") return RelaxationState::WetRelaxed;
   if (s == "fully-relaxed" || s == "full" || s == "fully") return RelaxationState::FullyRelaxed;

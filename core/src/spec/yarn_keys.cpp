@@ -10,7 +10,7 @@
 
 #include "knitsim/errors.hpp"
 #include "knitsim/spec/spec.hpp"
-#include "../number_text.hpp"
+#include "../text.hpp"
 #include "knitsim/spec/yarn_structure.hpp"
 
 namespace knitsim {

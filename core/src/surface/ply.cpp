@@ -10,7 +10,7 @@
 #include <thread>
 
 #include "knitsim/errors.hpp"
-#include "../number_text.hpp"
+#include "../text.hpp"
 #include "parallel_pieces.hpp"
 
 namespace knitsim {

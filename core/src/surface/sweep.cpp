@@ -15,7 +15,7 @@
 #include <utility>
 
 #include "knitsim/errors.hpp"
-#include "../number_text.hpp"
+#include "../text.hpp"
 #include "parallel_pieces.hpp"
 
 namespace knitsim {
