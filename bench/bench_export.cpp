@@ -111,25 +111,6 @@ void BM_ShmWrite(benchmark::State& state) {
 // MiB: about the PLY of 100 × 100 and of 300 × 300 loops.
 BENCHMARK(BM_ShmWrite)->Arg(560)->Arg(5040)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// A stream that counts what it is given and keeps nothing.
-class DiscardingBuffer : public std::streambuf {
- public:
-  [[nodiscard]] std::size_t count() const { return count_; }
-
- protected:
-  std::streamsize xsputn(const char*, std::streamsize n) override {
-    count_ += static_cast<std::size_t>(n);
-    return n;
-  }
-  int_type overflow(int_type c) override {
-    ++count_;
-    return traits_type::not_eof(c);
-  }
-
- private:
-  std::size_t count_ = 0;
-};
-
 // args: n. PLY of 1000 × 1000 loops is 55 GB at this sweep: more than the machine's memory, so it
 // goes to a stream that discards it; the peak memory shows the export holds a few courses only.
 void BM_ExportPlyDiscarded(benchmark::State& state) {
@@ -138,7 +119,7 @@ void BM_ExportPlyDiscarded(benchmark::State& state) {
   double bytes = 0.0;
   bench::resetPeakResident();
   for (auto _ : state) {
-    DiscardingBuffer sink;
+    bench::DiscardingBuffer sink;
     std::ostream out(&sink);
     writeFabric(out, fabric, options, MeshFormat::Ply);
     bytes = static_cast<double>(sink.count());

@@ -35,25 +35,6 @@ Fabric patternFabric(std::int64_t pattern) {
   return Fabric(spec);
 }
 
-// Counts what it is given and keeps nothing: the exporter's share without the kernel's.
-class Discard : public std::streambuf {
- public:
-  [[nodiscard]] std::size_t count() const { return count_; }
-
- protected:
-  std::streamsize xsputn(const char*, std::streamsize n) override {
-    count_ += static_cast<std::size_t>(n);
-    return n;
-  }
-  int_type overflow(int_type c) override {
-    ++count_;
-    return traits_type::not_eof(c);
-  }
-
- private:
-  std::size_t count_ = 0;
-};
-
 enum Target { kPlyFile, kGlbFile, kPlyDiscarded };
 
 // args: pattern (0 jersey, 1 rib-1x1, 2 cross-miss), target (0 PLY file, 1 GLB file, 2 PLY
@@ -69,7 +50,7 @@ void BM_ExportPattern(benchmark::State& state) {
   bench::resetPeakResident();
   for (auto _ : state) {
     if (target == kPlyDiscarded) {
-      Discard sink;
+      bench::DiscardingBuffer sink;
       std::ostream out(&sink);
       writeFabric(out, fabric, options, MeshFormat::Ply);
       bytes = static_cast<double>(sink.count());

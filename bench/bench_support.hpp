@@ -3,7 +3,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstddef>
 #include <fstream>
+#include <streambuf>
 #include <string>
 
 namespace knitsim::bench {
@@ -31,5 +33,25 @@ inline double peakResidentMiB() {
 inline void reportPeakResident(benchmark::State& state) {
   state.counters["peak_rss_MiB"] = peakResidentMiB();
 }
+
+//! A stream that counts what it is given and keeps nothing: an exporter's share of the time
+//! without the kernel's, and files larger than the machine's memory.
+class DiscardingBuffer : public std::streambuf {
+ public:
+  [[nodiscard]] std::size_t count() const { return count_; }
+
+ protected:
+  std::streamsize xsputn(const char*, std::streamsize n) override {
+    count_ += static_cast<std::size_t>(n);
+    return n;
+  }
+  int_type overflow(int_type c) override {
+    ++count_;
+    return traits_type::not_eof(c);
+  }
+
+ private:
+  std::size_t count_ = 0;
+};
 
 }  // namespace knitsim::bench
