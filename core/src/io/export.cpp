@@ -646,15 +646,10 @@ void streamObj(std::ostream& out, CourseStream& s, std::ostream* mtl, const std:
   if (mtl != nullptr) writeMtl(*mtl, MeshScene{s.materials().materials, {}});
 }
 
-void streamGlb(std::ostream& out, CourseStream& s) {
+// The first of a glTF stream's two passes: every course's mesh layout, bounds included, which
+// the JSON needs before the first byte of the buffer.
+std::vector<io_detail::GltfMeshLayout> gltfLayouts(CourseStream& s) {
   using io_detail::GltfMeshLayout;
-  const std::size_t meshBytes = io_detail::gltfMeshBytes(s.gltfVertices(), 3 * s.triangles());
-  if (meshBytes * s.courses() > std::numeric_limits<std::uint32_t>::max())
-    throw InvalidInputError("GLB: " + std::to_string(meshBytes * s.courses()) +
-                            " bytes of meshes pass glTF's 4 GiB limit; write .ply or .obj "
-                            "instead, or --instancing");
-  // The JSON comes first and holds every course's bounds: one pass for them, one to write.
-  s.setPasses(2);
   std::vector<GltfMeshLayout> layouts;
   s.pass<std::vector<GltfMeshLayout>>(
       [&](CourseRange r, unsigned w) {
@@ -666,6 +661,18 @@ void streamGlb(std::ostream& out, CourseStream& s) {
       [&](std::vector<GltfMeshLayout>& part) {
         for (GltfMeshLayout& l : part) layouts.push_back(std::move(l));
       });
+  return layouts;
+}
+
+void streamGlb(std::ostream& out, CourseStream& s) {
+  const std::size_t meshBytes = io_detail::gltfMeshBytes(s.gltfVertices(), 3 * s.triangles());
+  if (meshBytes * s.courses() > std::numeric_limits<std::uint32_t>::max())
+    throw InvalidInputError("GLB: " + std::to_string(meshBytes * s.courses()) +
+                            " bytes of meshes pass glTF's 4 GiB limit; write .ply or .obj "
+                            "instead, or --instancing");
+  // The JSON comes first and holds every course's bounds: one pass for them, one to write.
+  s.setPasses(2);
+  const std::vector<io_detail::GltfMeshLayout> layouts = gltfLayouts(s);
   io_detail::ChunkedOutput file(out);
   file.write(io_detail::glbPrologue(io_detail::gltfDocument(s.materials().materials, layouts),
                                     meshBytes * s.courses()));
@@ -689,20 +696,9 @@ void streamGlb(std::ostream& out, CourseStream& s) {
 // .gltf: the same document and buffer as .glb, the buffer as base64 text inside the JSON. Streamed
 // like .glb (bounds first, then the bytes), encoded to base64 here as the courses arrive in order.
 void streamGltf(std::ostream& out, CourseStream& s) {
-  using io_detail::GltfMeshLayout;
   const std::size_t meshBytes = io_detail::gltfMeshBytes(s.gltfVertices(), 3 * s.triangles());
   s.setPasses(2);
-  std::vector<GltfMeshLayout> layouts;
-  s.pass<std::vector<GltfMeshLayout>>(
-      [&](CourseRange r, unsigned w) {
-        std::vector<GltfMeshLayout> part;
-        for (int i = r.first; i < r.first + r.count; ++i)
-          part.push_back(io_detail::gltfMeshLayout(s.course(i, w), s.name(i), s.material(i)));
-        return part;
-      },
-      [&](std::vector<GltfMeshLayout>& part) {
-        for (GltfMeshLayout& l : part) layouts.push_back(std::move(l));
-      });
+  const std::vector<io_detail::GltfMeshLayout> layouts = gltfLayouts(s);
   const io_detail::GltfText text =
       io_detail::gltfText(io_detail::gltfDocument(s.materials().materials, layouts));
   io_detail::ChunkedOutput file(out);
