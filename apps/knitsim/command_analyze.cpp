@@ -157,7 +157,7 @@ void addAnalyzeCommand(CLI::App& app, Action& action) {
                "exit 1 when the yarns interpenetrate (clearance < d), after writing the analysis");
   cmd.add_option("--constants", state->constants,
                  "kc, kw, ks of the engineering outputs: munden (default), FILE.json with a "
-                 "mill's own per state, or physical (not yet)")
+                 "mill's own per state, (physical is refused)")
       ->option_text("SOURCE");
   state->sweep.addTo(cmd);
   cmd.callback([state, &action] {

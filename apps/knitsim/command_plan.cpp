@@ -338,7 +338,7 @@ void addPlanCommand(CLI::App& app, Action& action) {
   cmd.add_flag("--json", state->json, "JSON {\"possible\": bool, \"candidates\": [...]}");
   cmd.add_flag("--csv", state->csv, "CSV, one candidate a row");
   cmd.add_option("--constants", state->constants,
-                 "munden (default), FILE.json with kc, kw, ks per state, or physical (not yet)")
+                 "munden (default), FILE.json with kc, kw, ks per state, (physical is refused)")
       ->option_text("SOURCE");
   const char* g = "Targets";
   cmd.add_option("--target-gsm", state->targetGsm, "areal density in g/m²")->group(g);

@@ -182,9 +182,12 @@ DimensionalConstants loadDimensionalConstants(const std::string& value,
   const std::string v = detail::normalisedName(value);
   if (v.empty() || v == "munden") return mundenDimensionalConstants();
   if (v == "physical")
-    constantsError("'physical' takes the constants from the mechanics relaxation of the loop, "
-                   "which knitsim does not have yet; give a JSON file of kc, kw, ks per state, or "
-                   "leave --constants out for Munden's");
+    // The relaxation finds one state, the frictionless elastic minimum of a dry yarn; the
+    // engineering outputs need four (greige to fully relaxed) and the shrinkage between them.
+    constantsError("'physical' is not offered: the mechanics relaxation (--relax=physical) "
+                   "predicts one relaxed state, with no greige, wet or fully relaxed one to take "
+                   "shrinkage from; give a JSON file of kc, kw, ks per state, or leave --constants "
+                   "out for Munden's");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(value, ec))
     constantsError("the file '" + value + "' does not exist or is not a file (a JSON file, "

@@ -85,7 +85,7 @@ struct DimensionalConstants {
                                                              const std::string& source,
                                                              const std::string& structure = "jersey");
 //! `--constants VALUE`: empty or "munden" gives Munden's; "physical" throws
-//! InvalidParameterError("constants", ...) (it needs the mechanics relaxation, not there yet);
+//! InvalidParameterError("constants", ...) (the mechanics relaxation gives one state, not four);
 //! anything else is a JSON file's path (missing, unreadable or invalid: the same error).
 [[nodiscard]] DimensionalConstants loadDimensionalConstants(const std::string& value,
                                                             const std::string& structure = "jersey");
