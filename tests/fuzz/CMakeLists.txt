@@ -33,3 +33,7 @@ target_link_libraries(knitsim_fuzz_chart PRIVATE knitsim::core knitsim_fuzz_supp
 # The command line, through the tool's own parsing (no processes spawned).
 add_executable(knitsim_fuzz_cli fuzz_cli.cpp)
 target_link_libraries(knitsim_fuzz_cli PRIVATE knitsim_cli_core knitsim_fuzz_support)
+
+# The constants files of --constants FILE.json and the sweep axes of --sweep.
+add_executable(knitsim_fuzz_constants fuzz_constants.cpp)
+target_link_libraries(knitsim_fuzz_constants PRIVATE knitsim::core knitsim_fuzz_support)

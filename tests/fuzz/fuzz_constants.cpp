@@ -1,6 +1,6 @@
 // libFuzzer target for the constants files of `--constants FILE.json` and for sweep axes: any bytes
 // must give constants or InvalidInputError (or a JSON parse error), never a crash. Built and run as
-// docs/engineering.md ("Fuzzing the readers") shows.
+// docs/fuzzing.md shows.
 
 #include <cstddef>
 #include <cstdint>
