@@ -28,6 +28,7 @@ add_library(knitsim_core
   src/geometry/clearance.cpp
   src/mechanics/relax.cpp
   src/mechanics/physical.cpp
+  src/mechanics/relax_progress.cpp
   src/fabric.cpp
   src/surface/sweep.cpp
   src/surface/ply.cpp

@@ -214,3 +214,10 @@ if(TARGET knitsim_python)
                    ${PROJECT_SOURCE_DIR}/python/stubtest-allowlist.txt)
   set_tests_properties(python.stubs PROPERTIES ENVIRONMENT "${knitsim_pytest_env}" TIMEOUT 600)
 endif()
+
+# The relaxation's progress reports, in the library and on the command line.
+add_executable(knitsim_relax_progress_tests test_relax_progress.cpp)
+target_link_libraries(knitsim_relax_progress_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_relax_progress_tests PRIVATE KNITSIM_EXE="$<TARGET_FILE:knitsim>")
+add_dependencies(knitsim_relax_progress_tests knitsim)
+gtest_discover_tests(knitsim_relax_progress_tests DISCOVERY_TIMEOUT 60)

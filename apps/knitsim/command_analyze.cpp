@@ -167,7 +167,7 @@ void addAnalyzeCommand(CLI::App& app, Action& action) {
         state->sweep.run(state->fabric.resolve(), constants, state->output, state->json);
         return;
       }
-      const Fabric fabric(applyConstantsToGeometry(state->fabric.resolve(), constants));
+      const Fabric fabric = state->fabric.build(applyConstantsToGeometry(state->fabric.resolve(), constants));
       const FabricAnalysis analysis = analyzeFabric(fabric);
       // The machine, weight, width and shrinkage: only when the stitch length and count are known.
       std::optional<EngineeringAnalysis> engineering;

@@ -156,7 +156,7 @@ void renderBest(const PlanState& s, const FabricSpec& base, const PlanCandidate&
     spec.explicitKeys.erase(std::string(key));
   spec = applyConstantsToGeometry(resolveFabricSpec(spec), constants);
   spec.validate();
-  const Fabric fabric(spec);
+  const Fabric fabric = s.fabric.build(spec);
   render::OffscreenRenderer renderer;
   render::RenderOptions options;
   const render::Rendering r = renderer.render(fabric, options);

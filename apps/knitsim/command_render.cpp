@@ -25,7 +25,6 @@ struct RenderState {
   SceneCliOptions view;
   bool fullDetail = false;
   bool noImpostor = false;
-  bool verbose = false;
 };
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
@@ -55,7 +54,7 @@ void run(const RenderState& s) {
   const auto writeStart = std::chrono::steady_clock::now();
   render::writePng(s.output, r.image);
   const double tWrite = secondsSince(writeStart);
-  if (s.verbose) {
+  if (s.fabric.verbose()) {
     const auto& st = r.statistics;
     std::cerr << "knitsim render: " << renderer.contextDescription() << "\n"
               << "knitsim render: " << image.width << "x" << image.height << ", " << image.samples
@@ -92,7 +91,6 @@ void addRenderCommand(CLI::App& app, Action& action) {
   cmd.add_flag("--no-impostor", state->noImpostor,
                "draw every loop even where loops are under 6 pixels (by default one periodic tile "
                "of the fabric is drawn into a texture and repeated over the fabric's mid-plane)");
-  cmd.add_flag("-v,--verbose", state->verbose, "report the GL driver, counts and timings on stderr");
   cmd.callback([state, &action] { action = [state] { run(*state); }; });
 }
 

@@ -1,5 +1,7 @@
 #include "fabric_options.hpp"
 
+#include <utility>
+
 #include <algorithm>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -7,6 +9,7 @@
 #include "knitsim/errors.hpp"
 #include "knitsim/machine/machine_settings.hpp"
 #include "knitsim/spec/spec.hpp"
+#include "relax_report.hpp"
 
 namespace knitsim::cli {
 
@@ -42,6 +45,9 @@ void FabricOptions::addTo(CLI::App& command) {
                      "JSON file with the same settings as snake_case keys (at most 16 MiB); - "
                      "reads standard input")
       ->group("Fabric");
+  command.add_flag("-v,--verbose", verbose_,
+                   "report each round of a relaxation on stderr: energy, gradient, stretch, radius "
+                   "(render adds the GL driver, counts and timings)");
 }
 
 FabricSpec FabricOptions::resolve() const {
@@ -81,8 +87,13 @@ FabricSpec FabricOptions::resolve() const {
   return spec;
 }
 
-Fabric FabricOptions::build() const {
-  Fabric fabric(resolve());
+Fabric FabricOptions::build() const { return build(resolve()); }
+
+Fabric FabricOptions::build(FabricSpec resolved) const {
+  const Fabric fabric = [&] {
+    const RelaxReport report(verbose_);
+    return Fabric(std::move(resolved));
+  }();
   // Long floats snag: worth a word, not an error. At most a few lines, then a count.
   std::ostream* warnings = warningsSet_ ? warnings_ : &std::cerr;
   if (!warnings) return fabric;

@@ -19,8 +19,13 @@ class FabricOptions {
   //! A valid but implausible fabric (tightness factor outside the knittable range) gets a
   //! "knitsim: warning: ..." line on the warning stream.
   [[nodiscard]] FabricSpec resolve() const;
-  //! The fabric of resolve(), with its warnings (floats longer than --max-float) on stderr.
+  //! The fabric of resolve(), with its warnings (floats longer than --max-float) on stderr and,
+  //! while it relaxes, the relaxation's progress (a line on a terminal; each round with -v).
   [[nodiscard]] Fabric build() const;
+  //! The same for a spec already resolved (and perhaps changed) by the caller.
+  [[nodiscard]] Fabric build(FabricSpec resolved) const;
+  //! -v, --verbose: the relaxation's energy on stderr (render adds the GL driver and timings).
+  [[nodiscard]] bool verbose() const { return verbose_; }
   //! Where warnings go (std::cerr by default); nullptr drops them.
   void setWarningStream(std::ostream* stream) {
     warnings_ = stream;
@@ -33,6 +38,7 @@ class FabricOptions {
   std::string specPath_;
   std::ostream* warnings_ = nullptr;
   bool warningsSet_ = false;
+  bool verbose_ = false;
 };
 
 }  // namespace knitsim::cli

@@ -1,4 +1,5 @@
 #include "knitsim/mechanics/physical.hpp"
+#include "knitsim/mechanics/relax_progress.hpp"
 
 #include <LBFGS.h>
 
@@ -828,6 +829,12 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
       const double worst = stretch.cwiseAbs().maxCoeff();
       if (worst > 0.25 * lastStretch) penalty = std::min(penalty * 4.0, 1e7);
       lastStretch = worst;
+      reportRelaxProgress({.method = "physical", .stage = report.stages + 1, .finalStage = finalStage,
+                           .radiusFraction = floor / d, .iterations = iterations,
+                           .maxIterations = options.maxIterations, .energy = f.bestEnergy,
+                           .gradientNorm = r.gradientNorm, .gradientTolerance = accept,
+                           .maxStretch = worst,
+                           .seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
       if (!finalStage) break;
       if (options.acceptFeasible) consider(x, r.gradientNorm);
       if (stretch.cwiseAbs().maxCoeff() < options.maxStretch && r.gradientNorm <= 0.5 * accept)
