@@ -51,6 +51,7 @@ target_sources(knitsim_core PRIVATE
   src/stitch/knitout/fabric_chart.cpp
   src/stitch/knitout/stitch_chart.cpp
   src/stitch/knitout/layers.cpp
+  src/stitch/knitout/moves.cpp
   src/stitch/knitout/writer.cpp)
 find_package(Threads REQUIRED)  # sweepFabric sweeps courses in parallel
 # LBFGS++ (header only, Debian liblbfgspp-dev) minimises the physical relaxation's energy; it is

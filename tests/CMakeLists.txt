@@ -132,6 +132,12 @@ target_compile_definitions(knitsim_knitout_layers_tests PRIVATE
   KNITSIM_EXE="$<TARGET_FILE:knitsim>" KNITSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(knitsim_knitout_layers_tests knitsim)
 gtest_discover_tests(knitsim_knitout_layers_tests DISCOVERY_TIMEOUT 60)
+# Loops knitout programs move to other needles: decreases, eyelets and cables, their crossing
+# order, holes, C² yarns and clearance, from the example programs and seeded random swatches.
+add_executable(knitsim_knitout_moves_tests test_knitout_moves.cpp)
+target_link_libraries(knitsim_knitout_moves_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_knitout_moves_tests PRIVATE KNITSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(knitsim_knitout_moves_tests DISCOVERY_TIMEOUT 60)
 # Fabric engineering: machine, outputs per relaxation state, constants files, plan, sweeps, and the
 # analyze --sweep and plan commands run as processes.
 add_executable(knitsim_engineering_tests test_engineering.cpp)

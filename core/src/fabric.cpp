@@ -193,6 +193,9 @@ Fabric::Fabric(FabricSpec spec)
     checkTwoLayer(spec_);
     spec_.relaxedRepeat.reset();
     paths_ = twoLayerCoursePaths(*spec_.twoLayer, spec_.loop, largestDiameter(spec_));
+  } else if (spec_.loopMoves && spec_.relax) {
+    throw InvalidParameterError("relax", "the moved loops of " + spec_.knitoutFile +
+                                             " are not relaxed yet: leave out --relax");
   } else if (spec_.relaxesPhysically(pattern_.isJersey())) {
     relaxPhysically();
   } else {
@@ -200,7 +203,7 @@ Fabric::Fabric(FabricSpec spec)
     relaxation_ = relaxed(spec_);
     const LoopDisplacements& moved =
         relaxation_ ? relaxation_->displacements : spec_.dataPointDisplacements;
-    paths_ = coursePaths(pattern_, spec_.loop, moved);
+    paths_ = coursePaths(pattern_, spec_.loop, moved, spec_.loopMoves.get());
     if (pattern_.isJersey()) {
       dataPoints_ = loopDataPoints(spec_.loop, moved);
       centerline_ = loopCenterline(spec_.loop, moved);

@@ -19,6 +19,7 @@
 #include "knitsim/geometry/stitch_geometry.hpp"
 #include "knitsim/stitch/chart.hpp"
 #include "knitsim/stitch/colorwork.hpp"
+#include "knitsim/stitch/loop_moves.hpp"
 #include "knitsim/stitch/stitch_pattern.hpp"
 #include "knitsim/mechanics/physical.hpp"
 #include "knitsim/mechanics/relax.hpp"
@@ -95,6 +96,10 @@ struct FabricSpec {
   //! from which the yarn paths come (knitsim/geometry/two_layer.hpp); `pattern` is then its chart
   //! of K and P in yarn order, and `wales` the loops of a course. Empty for every other fabric.
   std::shared_ptr<const TwoLayerBody> twoLayer;
+  //! A single-layer knitout program whose loops are moved to other needles (decreases, eyelets,
+  //! cables): per cell of `pattern` (then the whole body), where each loop's head goes and the
+  //! crossing order (knitsim/stitch/loop_moves.hpp). Empty for every other fabric.
+  std::shared_ptr<const LoopMoves> loopMoves;
   std::optional<ColorChart> colorwork;  //!< single-bed jacquard; its digits index courseColors
   std::string colorworkFile;            //!< where it was read from
   int maxFloat = 5;  //!< floats longer than this many needles are reported (warnings)
@@ -155,7 +160,9 @@ class Fabric {
   // --- Stitches ----------------------------------------------------------------------------------
   [[nodiscard]] const StitchPattern& pattern() const noexcept { return pattern_; }
   //! True for plain jersey: one loop shape, one yarn a course.
-  [[nodiscard]] bool isJersey() const noexcept { return !spec_.twoLayer && pattern_.isJersey(); }
+  [[nodiscard]] bool isJersey() const noexcept {
+    return !spec_.twoLayer && !spec_.loopMoves && pattern_.isJersey();
+  }
   //! True for a two-layer knitout fabric: every course is one yarn through all its loops, a
   //! closed curve for a round of a tube, and its repeat is the whole body.
   [[nodiscard]] bool isTwoLayer() const noexcept { return spec_.twoLayer != nullptr; }

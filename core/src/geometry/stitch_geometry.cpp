@@ -1,5 +1,6 @@
 #include "knitsim/geometry/stitch_geometry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -15,7 +16,41 @@ constexpr double kFloatRise = 0.08;
 
 size_t idx(long i) { return static_cast<size_t>(i); }
 
+double smoothstep(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
 }  // namespace
+
+void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
+                    const LoopParameters& loop, int side) {
+  if (move.shift == 0 && move.ranks <= 1) return;
+  // The legs cross the parent's head up to (H - C)/H of the loop's height: the lean starts a
+  // little above and is done before P3 and P5 (0.7874), where the loop above meets the head.
+  const double leave = std::clamp((loop.loopHeight - loop.courseSpacing) / loop.loopHeight, 0.0, 0.6) + 0.05;
+  const double done = leave + 0.65 * (1.0 - leave);
+  const double d = loop.yarnDiameter;
+  for (int k = 0; k < kCellDataPoints; ++k) {
+    const double fy = kTableI[idx(kPathOrder[idx(k)])][1];
+    const double lean = smoothstep((fy - leave) / (done - leave));
+    Vec3& p = points[idx(k)];
+    p.x() += move.shift * loop.loopWidth * lean;
+    if (move.ranks <= 1) continue;
+    if (move.stacked) {
+      // Behind the first loop of the stack from halfway through the lean up to the head.
+      const double back = smoothstep((fy - leave) / (0.5 * (done - leave)));
+      if (move.rank > 0) p.z() = (1.0 - back) * p.z() - back * side * move.rank * d;
+    } else {
+      // Crossing loops part where they pass each other, mid-lean, and meet their own heads as knits.
+      const double part = std::sin(kPi * lean);
+      if (move.rank == 0)
+        p.z() += side * d * part;
+      else
+        p.z() = (1.0 - part) * p.z() - part * side * move.rank * d;
+    }
+  }
+}
 
 std::array<Vec3, kCellDataPoints> loopCellPoints(StitchType type, const LoopParameters& loop,
                                                  int held, int tuckSide,
@@ -57,7 +92,12 @@ std::array<Vec3, kCellDataPoints> loopCellPoints(StitchType type, const LoopPara
 
 std::vector<std::vector<CoursePath>> coursePaths(const StitchPattern& pattern,
                                                  const LoopParameters& loop,
-                                                 const LoopDisplacements& displacements) {
+                                                 const LoopDisplacements& displacements,
+                                                 const LoopMoves* moves) {
+  if (moves && (moves->rows != pattern.rows() || moves->columns != pattern.columns()))
+    throw InvalidInputError("coursePaths: the moves' " + std::to_string(moves->rows) + " x " +
+                            std::to_string(moves->columns) + " cells are not the pattern's " +
+                            std::to_string(pattern.rows()) + " x " + std::to_string(pattern.columns()));
   const int columns = pattern.columns();
   const double w = loop.loopWidth;
   std::vector<std::vector<CoursePath>> rows(idx(pattern.rows()));
@@ -119,7 +159,9 @@ std::vector<std::vector<CoursePath>> coursePaths(const StitchPattern& pattern,
         } else {
           const int held = pattern.heldCourses(i, j);
           const int side = pattern.nextLoopAbove(i, j) == StitchType::Purl ? -1 : 1;
-          const auto cell = loopCellPoints(type, loop, held, side, displacements);
+          auto cell = loopCellPoints(type, loop, held, side, displacements);
+          if (moves && (type == StitchType::Knit || type == StitchType::Purl))
+            moveLoopPoints(cell, moves->at(i, j), loop, type == StitchType::Knit ? 1 : -1);
           for (int k = 0; k < kCellDataPoints; ++k) out[k] = corner + cell[idx(k)];
         }
       }

@@ -6,6 +6,7 @@
 #include "knitsim/stitch/knitout.hpp"
 #include "knitsim/stitch/knitout_chart.hpp"
 #include "knitsim/stitch/knitout_layers.hpp"
+#include "knitsim/stitch/knitout_moves.hpp"
 
 namespace knitsim::detail {
 
@@ -26,6 +27,7 @@ void setPatternName(FabricSpec& spec, const std::string& name) {
   spec.chartFile.clear();
   spec.knitoutFile.clear();
   spec.twoLayer.reset();
+  spec.loopMoves.reset();
 }
 
 }  // namespace
@@ -39,11 +41,13 @@ bool setStitchKeyFromText(FabricSpec& spec, std::string_view key, const std::str
     spec.chartFile = text;
     spec.knitoutFile.clear();
     spec.twoLayer.reset();
+    spec.loopMoves.reset();
   } else if (key == "knitout") {
     // The body of a single-layer program as the pattern; its size is the fabric's unless given,
     // and its gauge gives the needle pitch W unless W is given.
     const knitout::StitchGraph graph = knitout::loadKnitoutFile(text);
     spec.twoLayer.reset();
+    spec.loopMoves.reset();
     if (graph.twoLayerLine() != 0) {
       // Two layers: the body's loops in yarn order (knitsim/stitch/knitout_layers.hpp) give the
       // geometry; the pattern is their chart, one cell a loop.
@@ -63,7 +67,13 @@ bool setStitchKeyFromText(FabricSpec& spec, std::string_view key, const std::str
     }
     // The body is a whole fabric; its smallest repeat is what the geometry builds once.
     const StitchChart body = knitout::knitoutStitchChart(graph, text);
-    spec.pattern = smallestRepeat(body);
+    // Loops moved to other needles are drawn cell by cell: the repeat is the whole body.
+    if (auto moves = knitout::loopMoves(graph, text)) {
+      spec.pattern = body;
+      spec.loopMoves = std::make_shared<const LoopMoves>(std::move(*moves));
+    } else {
+      spec.pattern = smallestRepeat(body);
+    }
     // Several carriers in the body: the fabric is a colourwork of the carriers (stripes or
     // jacquard), coloured by `colors` in the order the program brings them in.
     if (auto colors = knitout::knitoutColorChart(graph, text)) {
@@ -112,6 +122,7 @@ bool setStitchKeyFromJson(FabricSpec& spec, std::string_view key, const json& va
     spec.patternName.clear();
     spec.chartFile.clear();
     spec.twoLayer.reset();
+    spec.loopMoves.reset();
     spec.explicitKeys.insert("pattern");
     return true;
   }

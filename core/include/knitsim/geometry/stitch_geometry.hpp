@@ -19,12 +19,19 @@
 //   held loop, a purl's included; and a little above the sinker line. z0 is 0 for a course
 //   of one yarn (the float leaves the yarn's own sinker point) and d in colourwork, so that a
 //   floating yarn passes a cell corner a yarn diameter behind the yarn knitting there.
+// - A loop a program moves to another needle (knitsim/stitch/loop_moves.hpp) keeps its legs on
+//   its own sinkers up to where they pass through its parent's head, then leans: its upper legs and
+//   head go over to the destination needle (moveLoopPoints). Where moved loops cross (a cable) the
+//   one in front rises by d and the ones behind sink to (rank·d) behind the fabric plane at the
+//   crossing, back to the knit's z at the head; in a stack (a decrease) the loops behind the first
+//   keep that depth up to their heads, so the loop above passes in front of every head.
 
 #include <array>
 #include <vector>
 
 #include "knitsim/geometry/interpolation.hpp"
 #include "knitsim/geometry/loop_model.hpp"
+#include "knitsim/stitch/loop_moves.hpp"
 #include "knitsim/stitch/stitch_pattern.hpp"
 
 namespace knitsim {
@@ -55,10 +62,19 @@ struct CoursePath {
     StitchType type, const LoopParameters& loop, int held, int tuckSide,
     const LoopDisplacements& displacements);
 
+//! Moves a knit (`side` +1) or purl (-1) cell's 16 points, relative to its P0, as `move` says: the
+//! lean from the height where its legs leave its parent's head up to its head, shifted by
+//! move.shift pitches, and the z of its crossing order. A move of shift 0 and one rank changes
+//! nothing.
+void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
+                    const LoopParameters& loop, int side);
+
 //! Every course of the repeat: its yarns' paths, slot order. Knit and purl cells are moved by
-//! `displacements` (Table I ids; the relaxed jersey's).
+//! `displacements` (Table I ids; the relaxed jersey's), and by `moves` (per cell of the repeat,
+//! its rows and columns the pattern's) where a program moved their loops.
 [[nodiscard]] std::vector<std::vector<CoursePath>> coursePaths(
     const StitchPattern& pattern, const LoopParameters& loop,
-    const LoopDisplacements& displacements = zeroDisplacements());
+    const LoopDisplacements& displacements = zeroDisplacements(),
+    const LoopMoves* moves = nullptr);
 
 }  // namespace knitsim

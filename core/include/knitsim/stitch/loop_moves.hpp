@@ -1,0 +1,51 @@
+#pragma once
+// Loops a knitting-machine program moves to another needle before they are knitted through
+// (decreases, lace eyelets, cables): where each loop's head ends up and in which order the moved
+// loops lie where they cross or stack. The stitch stage finds this in the stitch graph
+// (knitout::loopMoves, knitsim/stitch/knitout_moves.hpp); the geometry stage draws a moved loop
+// with its legs on its own needle's sinkers and its head on the destination needle
+// (knitsim/geometry/stitch_geometry.hpp). docs/knitout.md says what is approximate.
+
+#include <cstddef>
+#include <vector>
+
+namespace knitsim {
+
+//! What happens to the loop made at one cell before the loop above pulls through it.
+struct CellMove {
+  //! Needle pitches from the wale the loop was made on to the wale of the needle it is knitted
+  //! through on (+ to higher wales); 0 for a loop that stays.
+  int shift = 0;
+  //! Its place in the crossing order of the loops whose moves overlap it (a cable's two groups, a
+  //! decrease's stack): 0 in front (+z on the technical face of a knit), larger further back.
+  //! Loops that arrive on their final needle first lie in front (docs/knitout.md).
+  int rank = 0;
+  //! How many places that crossing order has (1: the loop crosses nothing).
+  int ranks = 1;
+  //! Its destination needle holds other loops too (a decrease): the loop above pulls through all.
+  bool stacked = false;
+  //! The loop has no parent: it was made on a needle emptied by a transfer (an eyelet's loop).
+  bool parentless = false;
+
+  friend bool operator==(const CellMove&, const CellMove&) = default;
+};
+
+//! Moves of one body, rows × columns cells in chart order (row 0 = course 0 of the body).
+struct LoopMoves {
+  int rows = 0;
+  int columns = 0;
+  std::vector<CellMove> cells;
+
+  [[nodiscard]] const CellMove& at(long row, long column) const {
+    const long r = ((row % rows) + rows) % rows, c = ((column % columns) + columns) % columns;
+    return cells[static_cast<std::size_t>(r) * static_cast<std::size_t>(columns) + static_cast<std::size_t>(c)];
+  }
+  //! True when some loop's head is moved (else the geometry is that of the chart alone).
+  [[nodiscard]] bool any() const noexcept {
+    for (const CellMove& m : cells)
+      if (m.shift != 0) return true;
+    return false;
+  }
+};
+
+}  // namespace knitsim

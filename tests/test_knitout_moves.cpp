@@ -1,0 +1,519 @@
+// Loops that knitout programs move to other needles (docs/knitout.md, "Moved loops"): decreases,
+// yarn-over eyelets and 2×2 cables, from the hand-written programs in tests/data/knitout and from
+// seeded random swatches, checked by invariants of their geometry:
+// - a cable's two groups cross where their loops pass each other, the group whose transfers put
+//   it on its needles first in front (+z) of the other, both ways of crossing;
+// - in a decrease the loop above crosses the heads of both stacked loops, in front of them (the
+//   technical face of a knit), and the loop that arrived first lies in front of the other;
+// - the loop knitted on an emptied needle (the eyelet) has no head below it to pass through: its
+//   legs cross no head of the course below;
+// - every course is one C² yarn; yarns of different courses, and loops of one course that are not
+//   neighbours along it, keep a clearance of at least kClearanceFraction·d;
+// - the chart and the stitch graph are what the program knits, and the fabric's cells are the
+//   body's; a program without moved loops is drawn as before.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include "knitsim/errors.hpp"
+#include "knitsim/fabric.hpp"
+#include "knitsim/machine/machine_settings.hpp"
+#include "knitsim/spec/spec.hpp"
+#include "knitsim/stitch/knitout.hpp"
+#include "knitsim/stitch/knitout_chart.hpp"
+#include "knitsim/stitch/knitout_moves.hpp"
+#include "crossings_check.hpp"
+#include "test_support.hpp"
+
+namespace knitsim {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Crossing;
+using test::Stretch;
+using test::kOptimizedBuild;
+using test::testSeed;
+
+// The least centreline distance kept, as a fraction of d (the single-layer jersey keeps 0.9·d).
+constexpr double kClearanceFraction = 0.5;
+
+const fs::path kData = fs::path(KNITSIM_SOURCE_DIR) / "tests" / "data" / "knitout";
+
+class TempDir {
+ public:
+  TempDir()
+      : path_(fs::temp_directory_path() /
+              ("knitsim_moves_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++))) {
+    fs::create_directories(path_);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  [[nodiscard]] const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+  static inline int counter_ = 0;
+};
+
+// Loops in proportion (the programs' gauge alone gives W with the default H): -L 2.8 unless given.
+Fabric knitoutFabric(const fs::path& program, FabricSpec spec = {}) {
+  if (!spec.stitchLength) setSpecField(spec, "stitch_length", "2.8");
+  setSpecField(spec, "knitout", program.string());
+  return Fabric(resolveFabricSpec(spec));
+}
+
+// --- Programs --------------------------------------------------------------------------------------
+
+// What one swatch does: its needles f1..fn, its body courses, and before some courses a move.
+struct Cable {
+  int course = 0;
+  int first = 1;          // needles first .. first + 3
+  bool leftFront = true;  // the left pair (moving right) is sent home first: it lies in front
+};
+struct Decrease {
+  int course = 0;
+  int needle = 1;         // its loop goes onto needle + shift
+  int shift = 1;          // ±1
+  bool movedFirst = false;  // the moved loop arrives before the stationary one comes home
+};
+struct Swatch {
+  int needles = 10;
+  int courses = 8;
+  std::vector<Cable> cables;
+  std::vector<Decrease> decreases;
+};
+
+std::string describe(const Swatch& s) {
+  std::ostringstream o;
+  o << s.needles << " needles × " << s.courses << " courses;";
+  for (const Cable& c : s.cables)
+    o << " cable before course " << c.course << " on f" << c.first << "..f" << c.first + 3
+      << (c.leftFront ? " (left pair in front)" : " (right pair in front)") << ";";
+  for (const Decrease& d : s.decreases)
+    o << " decrease before course " << d.course << " f" << d.needle << " onto f" << d.needle + d.shift
+      << (d.movedFirst ? " (moved loop first)" : " (moved loop on top)") << ";";
+  return o.str();
+}
+
+// The program of a swatch, in the form of the hand-written ones: an alternating-tuck cast-on,
+// the courses with their transfers, a chain bind-off.
+std::string programOf(const Swatch& s) {
+  std::ostringstream o;
+  const int n = s.needles;
+  o << ";!knitout-2\n;;Machine: SWGN2\n;;Gauge: 15\n;;Carriers: 1 2 3 4 5 6 7 8 9 10\n";
+  o << "; " << describe(s) << "\ninhook 3\n";
+  for (int j = n; j >= 1; --j)
+    if ((n - j) % 2 == 0) o << "tuck - f" << j << " 3\n";
+  for (int j = 1; j <= n; ++j)
+    if ((n - j) % 2 == 1) o << "tuck + f" << j << " 3\n";
+  o << "releasehook 3\n";
+  const auto back = [&](int j) { o << "xfer f" << j << " b" << j << "\n"; };
+  const auto home = [&](int b, int f) { o << "rack " << f - b << "\nxfer b" << b << " f" << f << "\nrack 0\n"; };
+  for (int c = 0; c < s.courses; ++c) {
+    for (const Cable& cb : s.cables) {
+      if (cb.course != c) continue;
+      for (int k = 0; k < 4; ++k) back(cb.first + k);
+      const auto right = [&] { home(cb.first, cb.first + 2), home(cb.first + 1, cb.first + 3); };
+      const auto left = [&] { home(cb.first + 2, cb.first), home(cb.first + 3, cb.first + 1); };
+      if (cb.leftFront) right(), left();
+      else left(), right();
+    }
+    for (const Decrease& d : s.decreases) {
+      if (d.course != c) continue;
+      const int to = d.needle + d.shift;
+      if (d.movedFirst) {
+        back(to), back(d.needle), home(d.needle, to), home(to, to);
+      } else {
+        back(d.needle), home(d.needle, to);
+      }
+    }
+    const bool minus = c % 2 == 0;
+    for (int k = 0; k < n; ++k) o << "knit " << (minus ? "- f" : "+ f") << (minus ? n - k : k + 1) << " 3\n";
+  }
+  // The carrier ends on the right after a '+' course, on the left after a '-' one.
+  const bool right = (s.courses - 1) % 2 == 1;
+  const int step = right ? -1 : 1;
+  int j = right ? n : 1;
+  for (int k = 0; k + 1 < n; ++k, j += step) {
+    o << "xfer f" << j << " b" << j << "\nrack " << step << "\nxfer b" << j << " f" << j + step
+      << "\nrack 0\nknit " << (right ? "-" : "+") << " f" << j + step << " 3\n";
+  }
+  o << "outhook 3\ndrop f" << j << "\n";
+  return o.str();
+}
+
+// A random swatch: cables and decreases at random courses and needles, apart from each other and
+// from the edges, none in the last course (its loops are bound off).
+Swatch randomSwatch(std::mt19937& rng) {
+  Swatch s;
+  s.needles = std::uniform_int_distribution<int>(10, 16)(rng);
+  s.courses = std::uniform_int_distribution<int>(5, 9)(rng);
+  for (int c = 1; c + 1 < s.courses; c += 2) {
+    std::vector<char> used(static_cast<size_t>(s.needles + 2), 0);
+    const int tries = std::uniform_int_distribution<int>(1, 3)(rng);
+    for (int t = 0; t < tries; ++t) {
+      const bool cable = std::bernoulli_distribution(0.5)(rng);
+      const int width = cable ? 4 : 2;
+      const int first = std::uniform_int_distribution<int>(2, s.needles - width)(rng);
+      bool free = true;
+      for (int k = first - 1; k <= first + width; ++k) free = free && !used[static_cast<size_t>(k)];
+      if (!free) continue;
+      for (int k = first; k < first + width; ++k) used[static_cast<size_t>(k)] = 1;
+      if (cable) {
+        s.cables.push_back({c, first, std::bernoulli_distribution(0.5)(rng)});
+      } else {
+        const int shift = std::bernoulli_distribution(0.5)(rng) ? 1 : -1;
+        s.decreases.push_back({c, shift > 0 ? first : first + 1, shift, std::bernoulli_distribution(0.5)(rng)});
+      }
+    }
+  }
+  return s;
+}
+
+// --- Geometry helpers --------------------------------------------------------------------------------
+
+// Body cells: the cast-on takes the first two courses of these programs, needle f1 is wale 0.
+Stretch cellStretch(const Fabric& f, int course, int wale, int samples = 200) {
+  return test::sampleStretch(f, course, 0, wale, wale + 1, samples);
+}
+
+Stretch headOf(const Fabric& f, int course, int wale) {
+  const std::array<double, 2> range = test::headRange(f, course, 0, wale);
+  return test::sampleStretch(f, course, 0, range[0], range[1], 120);
+}
+
+// Crossings of two stretches of one course, away from where they meet along the yarn.
+std::vector<Crossing> apartCrossings(const Stretch& a, const Stretch& b) {
+  std::vector<Crossing> out;
+  for (const Crossing& x : test::crossings(a, b))
+    if (std::abs(x.ua - x.ub) > 0.1) out.push_back(x);
+  return out;
+}
+
+void checkC2(const Fabric& f, const std::string& what) {
+  for (int i = 0; i < f.courses(); ++i) {
+    const NurbsCurve c = f.courseCurve(i);
+    const auto params = f.courseDataParameters(i);
+    for (size_t k = 1; k + 1 < params.size(); ++k) {
+      const auto l = c.derivatives(params[k], 2, KnotSide::Left);
+      const auto r = c.derivatives(params[k], 2, KnotSide::Right);
+      for (size_t order = 0; order <= 2; ++order)
+        ASSERT_LT((l[order] - r[order]).norm(), 1e-9 * (1.0 + r[order].norm()))
+            << what << ": course " << i << " derivative " << order << " jumps at u " << params[k];
+    }
+    const auto points = f.courseDataPoints(i);
+    for (size_t k = 0; k < params.size(); k += 3)
+      ASSERT_LT((c.point(params[k]) - points[k]).norm(), 1e-9) << what << ": course " << i;
+  }
+}
+
+// The least distance between centrelines of different courses, and between parts of one course
+// more than half a cell apart along it, as a lower bound over cells up to 4 wales apart (a cable's
+// loop spans three): coarse samples pick the pairs that may come within `floor`, fine samples
+// bound them from below (a point of the curve is within half a step of a sample).
+double clearance(const Fabric& f, double floor, std::string* where = nullptr) {
+  const int n = f.wales();
+  const auto samples = [&](int course, int cell, int count, double& step) {
+    std::vector<Vec3> points;
+    for (int k = 0; k <= count; ++k) {
+      points.push_back(f.coursePoint(course, cell + static_cast<double>(k) / count));
+      if (k > 0) step = std::max(step, (points[static_cast<size_t>(k)] - points[static_cast<size_t>(k - 1)]).norm());
+    }
+    return points;
+  };
+  // Same yarn: pairs closer than half a cell along it are one stretch of yarn, not two.
+  const auto least = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b, int offset, bool same) {
+    double d = std::numeric_limits<double>::infinity();
+    const int na = static_cast<int>(a.size()) - 1, nb = static_cast<int>(b.size()) - 1;
+    for (int i = 0; i <= na; ++i)
+      for (int j = 0; j <= nb; ++j) {
+        if (same && std::abs(offset + static_cast<double>(j) / nb - static_cast<double>(i) / na) < 0.5) continue;
+        d = std::min(d, (a[static_cast<size_t>(i)] - b[static_cast<size_t>(j)]).norm());
+      }
+    return d;
+  };
+  constexpr int kCoarse = 24, kFine = 240;
+  double coarseStep = 0.0;
+  std::vector<std::vector<std::vector<Vec3>>> coarse(static_cast<size_t>(f.courses()));
+  for (int i = 0; i < f.courses(); ++i)
+    for (int k = 0; k < n; ++k) coarse[static_cast<size_t>(i)].push_back(samples(i, k, kCoarse, coarseStep));
+  const double reach = f.loop().loopHeight + 2.0 * f.loop().courseSpacing;
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < f.courses(); ++i)
+    for (int j = i; j < f.courses() && (j - i) * f.loop().courseSpacing <= reach; ++j)
+      for (int a = 0; a < n; ++a)
+        for (int b = std::max(0, a - 4); b <= std::min(n - 1, a + 4); ++b) {
+          const bool same = i == j;
+          if (same && b < a) continue;
+          const double d = least(coarse[static_cast<size_t>(i)][static_cast<size_t>(a)],
+                                 coarse[static_cast<size_t>(j)][static_cast<size_t>(b)], b - a, same);
+          if (d - 2.0 * coarseStep >= std::min(best, floor)) continue;
+          double fineStep = 0.0;
+          const auto pa = samples(i, a, kFine, fineStep);
+          const auto pb = samples(j, b, kFine, fineStep);
+          const double bound = least(pa, pb, b - a, same) - fineStep;
+          if (bound < best && where)
+            *where = "course " + std::to_string(i) + " wale " + std::to_string(a) + " and course " +
+                     std::to_string(j) + " wale " + std::to_string(b);
+          best = std::min(best, bound);
+        }
+  return best;
+}
+
+// --- The invariants ----------------------------------------------------------------------------------
+
+// Body course of the transfers before program course c: the cast-on is two courses, so the loops
+// moved before body course c were made in body course c - 1.
+void checkCable(const Fabric& f, const Cable& cb, const std::string& what) {
+  const int course = cb.course - 1;
+  const int w = cb.first - 1;  // wale of needle f(first)
+  const std::array<int, 2> leftPair{w, w + 1}, rightPair{w + 2, w + 3};
+  const auto& front = cb.leftFront ? leftPair : rightPair;
+  const auto& back = cb.leftFront ? rightPair : leftPair;
+  int crossings = 0;
+  for (const int a : front)
+    for (const int b : back) {
+      for (const Crossing& x : apartCrossings(cellStretch(f, course, a), cellStretch(f, course, b))) {
+        ++crossings;
+        EXPECT_GT(x.za, x.zb + f.loop().yarnDiameter * 0.5)
+            << what << ": at the crossing of the loop from wale " << a << " (in front) and the one from wale "
+            << b << " (behind), course " << course << ", u " << x.ua << " / " << x.ub;
+      }
+    }
+  EXPECT_GE(crossings, 4) << what << ": the cable's two pairs should cross, course " << course << " wales " << w
+                          << ".." << w + 3;
+  // Each loop above pulls through the head that came to its needle.
+  for (int k = 0; k < 4; ++k) {
+    const int from = w + k, to = k < 2 ? from + 2 : from - 2;
+    const auto xs = test::crossings(cellStretch(f, course + 1, to), headOf(f, course, from));
+    EXPECT_GE(xs.size(), 2u) << what << ": the loop above wale " << to << " should cross the head moved from " << from;
+    for (const Crossing& x : xs)
+      EXPECT_GT(x.za, x.zb) << what << ": the loop above wale " << to << " lies behind the head moved from " << from;
+  }
+}
+
+// The loop of an emptied needle (course, wale): its legs cross no head of the course below.
+void checkNoHeadBelow(const Fabric& f, int course, int wale, const std::string& what) {
+  const Stretch loop = cellStretch(f, course, wale);
+  for (int w = std::max(0, wale - 3); w <= std::min(f.wales() - 1, wale + 3); ++w)
+    EXPECT_TRUE(test::crossings(loop, headOf(f, course - 1, w)).empty())
+        << what << ": the eyelet's loop at course " << course << ", wale " << wale
+        << " crosses the head of the loop made at wale " << w << " below it";
+}
+
+void checkDecrease(const Fabric& f, const Decrease& d, const std::string& what) {
+  const int course = d.course - 1;
+  const int moved = d.needle - 1, to = moved + d.shift;
+  // The loop above crosses both heads, on their technical face.
+  const Stretch above = cellStretch(f, course + 1, to);
+  for (const int from : {moved, to}) {
+    const auto xs = test::crossings(above, headOf(f, course, from));
+    EXPECT_GE(xs.size(), 2u) << what << ": the loop above wale " << to << " should cross the head of the loop from "
+                             << from;
+    for (const Crossing& x : xs)
+      EXPECT_GT(x.za, x.zb + 0.5 * f.loop().yarnDiameter)
+          << what << ": the loop above wale " << to << " lies behind the head of the loop from wale " << from;
+  }
+  // The loop that arrived first lies in front of the other where they cross.
+  const int first = d.movedFirst ? moved : to, second = d.movedFirst ? to : moved;
+  const auto xs = apartCrossings(cellStretch(f, course, first), cellStretch(f, course, second));
+  EXPECT_GE(xs.size(), 1u) << what << ": the stacked loops should cross";
+  for (const Crossing& x : xs)
+    EXPECT_GT(x.za, x.zb + 0.5 * f.loop().yarnDiameter)
+        << what << ": the loop from wale " << first << " arrived first but lies behind the one from " << second;
+  // The emptied needle's loop (an eyelet) is drawn through no head: none is there.
+  checkNoHeadBelow(f, course + 1, moved, what);
+}
+
+// Every loop of the body above the first course is pulled through the heads that ended on its
+// needle, in front of them (a knit), and a loop on an emptied needle through none.
+void checkLegsThroughHeads(const Fabric& f, const std::string& what) {
+  const LoopMoves& moves = *f.spec().loopMoves;
+  for (int i = 1; i < f.courses(); ++i)
+    for (int w = 0; w < f.wales(); ++w) {
+      const Stretch loop = cellStretch(f, i, w);
+      int parents = 0;
+      for (int v = std::max(0, w - 3); v <= std::min(f.wales() - 1, w + 3); ++v) {
+        if (v + moves.at(i - 1, v).shift != w) continue;
+        ++parents;
+        const auto xs = test::crossings(loop, headOf(f, i - 1, v));
+        EXPECT_GE(xs.size(), 2u) << what << ": loop (" << i << ", " << w << ") should cross the head of loop ("
+                                 << i - 1 << ", " << v << ") on its needle";
+        for (const Crossing& x : xs)
+          EXPECT_GT(x.za, x.zb) << what << ": loop (" << i << ", " << w << ") lies behind the head of loop ("
+                                << i - 1 << ", " << v << ") at u " << x.ua;
+      }
+      EXPECT_EQ(parents == 0, moves.at(i, w).parentless) << what << ": loop (" << i << ", " << w << ")";
+    }
+}
+
+void checkSwatch(const Fabric& f, const Swatch& s, const std::string& what) {
+  checkLegsThroughHeads(f, what);
+  for (const Cable& cb : s.cables) checkCable(f, cb, what);
+  for (const Decrease& d : s.decreases) checkDecrease(f, d, what);
+  checkC2(f, what);
+  const double d = f.loop().yarnDiameter;
+  std::string where;
+  const double gap = clearance(f, kClearanceFraction * d, &where);
+  EXPECT_GE(gap, kClearanceFraction * d) << what << ": yarns come within " << gap << " mm (d = " << d << "), "
+                                         << where;
+}
+
+// --- Tests -------------------------------------------------------------------------------------------
+
+TEST(KnitoutMoves, GraphGivesEachMovedLoopItsShiftAndCrossingOrder) {
+  std::mt19937 rng(testSeed(71));
+  for (int trial = 0; trial < 20; ++trial) {
+    const Swatch s = randomSwatch(rng);
+    const std::string what = describe(s);
+    std::istringstream in(programOf(s));
+    const knitout::StitchGraph graph = knitout::readKnitout(in, "swatch.k");
+    const auto moves = knitout::loopMoves(graph, "swatch.k");
+    if (s.cables.empty() && s.decreases.empty()) {
+      EXPECT_FALSE(moves.has_value()) << what;
+      continue;
+    }
+    ASSERT_TRUE(moves.has_value()) << what;
+    ASSERT_EQ(moves->rows, s.courses) << what;
+    ASSERT_EQ(moves->columns, s.needles) << what;
+    std::vector<int> shift(static_cast<size_t>(s.courses * s.needles), 0);
+    const auto at = [&](int course, int wale) -> int& { return shift[static_cast<size_t>(course * s.needles + wale)]; };
+    for (const Cable& cb : s.cables)
+      for (int k = 0; k < 4; ++k) at(cb.course - 1, cb.first - 1 + k) = k < 2 ? 2 : -2;
+    for (const Decrease& d : s.decreases) at(d.course - 1, d.needle - 1) = d.shift;
+    for (int i = 0; i < s.courses; ++i)
+      for (int j = 0; j < s.needles; ++j)
+        EXPECT_EQ(moves->at(i, j).shift, at(i, j)) << what << ": course " << i << ", wale " << j;
+    for (const Cable& cb : s.cables) {
+      const CellMove& left = moves->at(cb.course - 1, cb.first - 1);
+      const CellMove& right = moves->at(cb.course - 1, cb.first + 1);
+      EXPECT_EQ(left.ranks, 2) << what;
+      EXPECT_EQ(left.rank, cb.leftFront ? 0 : 1) << what;
+      EXPECT_EQ(right.rank, cb.leftFront ? 1 : 0) << what;
+      EXPECT_FALSE(left.stacked || right.stacked) << what;
+    }
+    for (const Decrease& d : s.decreases) {
+      const CellMove& moved = moves->at(d.course - 1, d.needle - 1);
+      const CellMove& stays = moves->at(d.course - 1, d.needle - 1 + d.shift);
+      EXPECT_TRUE(moved.stacked && stays.stacked) << what;
+      EXPECT_EQ(moved.rank, d.movedFirst ? 0 : 1) << what;
+      EXPECT_EQ(stays.rank, d.movedFirst ? 1 : 0) << what;
+      EXPECT_TRUE(moves->at(d.course, d.needle - 1).parentless) << what << ": the emptied needle's loop";
+    }
+  }
+}
+
+TEST(KnitoutMoves, HandWrittenProgramsCrossStackAndLeaveHoles) {
+  // What each program does (its comments say the same).
+  const std::vector<std::pair<std::string, Swatch>> programs = {
+      {"decrease-left.k", {10, 8, {}, {{3, 6, -1, true}}}},
+      {"decrease-right.k", {10, 8, {}, {{3, 5, 1, false}}}},
+      {"cable-2x2.k", {14, 14, {{3, 3, true}, {3, 9, false}, {9, 3, true}, {9, 9, false}}, {}}},
+  };
+  for (const auto& [name, s] : programs) {
+    const Fabric f = knitoutFabric(kData / name);
+    ASSERT_EQ(f.courses(), s.courses) << name;
+    ASSERT_EQ(f.wales(), s.needles) << name;
+    checkSwatch(f, s, name);
+  }
+  // Twice f5 onto f4 and f6 onto f7 (body courses 2 and 6), then f5 and f6 knitted empty.
+  const Fabric eyelet = knitoutFabric(kData / "eyelet.k");
+  ASSERT_TRUE(eyelet.spec().loopMoves) << "eyelet.k";
+  for (const int course : {3, 7})
+    for (const int wale : {4, 5}) {
+      EXPECT_TRUE(eyelet.spec().loopMoves->at(course, wale).parentless) << "eyelet.k";
+      checkNoHeadBelow(eyelet, course, wale, "eyelet.k");
+    }
+  checkSwatch(eyelet, {10, 12, {}, {}}, "eyelet.k");
+}
+
+TEST(KnitoutMoves, RandomSwatchesKeepTheirInvariants) {
+  std::mt19937 rng(testSeed(72));
+  TempDir dir;
+  const int trials = kOptimizedBuild ? 6 : 2;
+  for (int trial = 0; trial < trials; ++trial) {
+    Swatch s = randomSwatch(rng);
+    if (s.cables.empty() && s.decreases.empty()) s.cables.push_back({1, 3, true});
+    const fs::path program = dir.path() / ("swatch" + std::to_string(trial) + ".k");
+    std::ofstream(program) << programOf(s);
+    FabricSpec spec;
+    const double stitch = std::uniform_real_distribution<double>(2.4, 3.4)(rng);
+    setSpecField(spec, "stitch_length", std::to_string(stitch));
+    const Fabric f = knitoutFabric(program, spec);
+    checkSwatch(f, s, describe(s) + " stitch length " + std::to_string(stitch));
+  }
+}
+
+TEST(KnitoutMoves, ChartAndCellsAreTheProgramsBody) {
+  for (const char* name : {"decrease-left.k", "decrease-right.k", "eyelet.k", "cable-2x2.k", "gen-lace.k"}) {
+    const knitout::StitchGraph graph = knitout::loadKnitoutFile(kData / name);
+    const StitchChart body = knitout::knitoutStitchChart(graph, name);
+    const Fabric f = knitoutFabric(kData / name);
+    ASSERT_TRUE(f.spec().loopMoves) << name;
+    EXPECT_FALSE(f.isJersey()) << name;
+    // Moved loops are drawn cell by cell: the repeat is the body, and every cell is its stitch.
+    ASSERT_EQ(f.repeatCourses(), body.rows()) << name;
+    ASSERT_EQ(f.repeatWales(), body.columns()) << name;
+    for (int i = 0; i < body.rows(); ++i)
+      for (int j = 0; j < body.columns(); ++j)
+        EXPECT_EQ(f.stitch(i, j).type, body.at(i, j)) << name << ": cell " << i << ", " << j;
+    // Every loop the graph has in the body is one cell, moved or not, and no cell has none.
+    const knitout::KnitoutChart chart = knitout::chartOf(graph, name);
+    long loops = 0;
+    for (const knitout::Loop& loop : graph.loops())
+      if (loop.course >= chart.castOnRows && loop.course < chart.rows - chart.bindOffRows) ++loops;
+    EXPECT_EQ(loops, long{body.rows()} * body.columns()) << name;
+  }
+  // Transfers between beds alone move no head: the purl "k" is drawn from its smallest repeat.
+  const Fabric k = knitoutFabric(kData / "ke-k-knitpurl.k");
+  EXPECT_FALSE(k.spec().loopMoves);
+  const StitchChart body = knitout::knitoutStitchChart(knitout::loadKnitoutFile(kData / "ke-k-knitpurl.k"), "k");
+  EXPECT_EQ(k.repeatCourses() * k.repeatWales(), smallestRepeat(body).rows() * smallestRepeat(body).columns());
+}
+
+TEST(KnitoutMoves, LaceExampleIsDrawnWithItsHoles) {
+  const knitout::StitchGraph graph = knitout::loadKnitoutFile(kData / "gen-lace.k");
+  const Fabric f = knitoutFabric(kData / "gen-lace.k");
+  const LoopMoves& moves = *f.spec().loopMoves;
+  int holes = 0, stacks = 0;
+  for (int i = 1; i < moves.rows; ++i)
+    for (int j = 0; j < moves.columns; ++j) {
+      if (moves.at(i, j).parentless) {
+        ++holes;
+        checkNoHeadBelow(f, i, j, "gen-lace.k");
+      }
+      if (moves.at(i - 1, j).stacked && moves.at(i - 1, j).shift == 0) ++stacks;
+    }
+  EXPECT_GT(holes, 0);
+  EXPECT_GT(stacks, 0);
+  checkC2(f, "gen-lace.k");
+  checkLegsThroughHeads(f, "gen-lace.k");
+  std::string where;
+  const double gap = clearance(f, kClearanceFraction * f.loop().yarnDiameter, &where);
+  EXPECT_GE(gap, kClearanceFraction * f.loop().yarnDiameter) << "gen-lace.k: " << where;
+}
+
+TEST(KnitoutMoves, RelaxIsRefused) {
+  FabricSpec spec;
+  setSpecField(spec, "relax", "true");
+  try {
+    static_cast<void>(knitoutFabric(kData / "cable-2x2.k", spec));
+    FAIL() << "--relax on moved loops should be refused";
+  } catch (const InvalidParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("relax"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace knitsim
