@@ -26,28 +26,31 @@ double smoothstep(double t) {
 void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
                     const LoopParameters& loop, int side) {
   if (move.shift == 0 && move.ranks <= 1) return;
-  // The legs cross the parent's head up to (H - C)/H of the loop's height: the lean starts a
-  // little above and is done before P3 and P5 (0.7874), where the loop above meets the head.
-  const double leave = std::clamp((loop.loopHeight - loop.courseSpacing) / loop.loopHeight, 0.0, 0.6) + 0.05;
-  const double done = leave + 0.65 * (1.0 - leave);
+  // The legs cross the parent's head up to (H - C)/H of the loop's height: the lean starts a little
+  // below (its first tenth hardly moves them) and is done at about P3 and P5 (0.7874), where the
+  // loop above meets the head. Over a longer height a loop leaning two pitches keeps clearer of
+  // its own lower legs and of its neighbours.
+  const double leave = std::clamp((loop.loopHeight - loop.courseSpacing) / loop.loopHeight - 0.08, 0.0, 0.6);
+  const double done = leave + 0.7 * (1.0 - leave);
   const double d = loop.yarnDiameter;
   for (int k = 0; k < kCellDataPoints; ++k) {
     const double fy = kTableI[idx(kPathOrder[idx(k)])][1];
     const double lean = smoothstep((fy - leave) / (done - leave));
     Vec3& p = points[idx(k)];
     p.x() += move.shift * loop.loopWidth * lean;
+    // Loops leaning over others overlap them from early in the lean to late in it: a plateau.
+    const double over = std::min(1.0, 6.0 * lean * (1.0 - lean));
+    // Of two loops leaning side by side (a cable's pair) the second lies half a diameter further
+    // out (front or back) than the first, or their parallel legs would touch.
+    if (move.abreast > 1 && move.alongside % 2 == 1) p.z() += (move.rank == 0 ? 0.5 : -0.5) * side * d * over;
     if (move.ranks <= 1) continue;
     if (move.stacked) {
       // Behind the first loop of the stack from halfway through the lean up to the head.
       const double back = smoothstep((fy - leave) / (0.5 * (done - leave)));
       if (move.rank > 0) p.z() = (1.0 - back) * p.z() - back * side * move.rank * d;
-    } else {
-      // Crossing loops part where they pass each other, mid-lean, and meet their own heads as knits.
-      const double part = std::sin(kPi * lean);
-      if (move.rank == 0)
-        p.z() += side * d * part;
-      else
-        p.z() = (1.0 - part) * p.z() - part * side * move.rank * d;
+    } else if (move.rank == 0) {
+      // The cable's front loops rise where they pass over the others, which keep the knit's z.
+      p.z() += 1.5 * side * d * over;
     }
   }
 }

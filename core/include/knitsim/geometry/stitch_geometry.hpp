@@ -22,9 +22,10 @@
 // - A loop a program moves to another needle (knitsim/stitch/loop_moves.hpp) keeps its legs on
 //   its own sinkers up to where they pass through its parent's head, then leans: its upper legs and
 //   head go over to the destination needle (moveLoopPoints). Where moved loops cross (a cable) the
-//   one in front rises by d and the ones behind sink to (rank·d) behind the fabric plane at the
-//   crossing, back to the knit's z at the head; in a stack (a decrease) the loops behind the first
-//   keep that depth up to their heads, so the loop above passes in front of every head.
+//   ones in front rise by 1.5·d over the others while they overlap and meet their heads at the
+//   knit's z; in a stack (a decrease) the loops behind the first sink to rank·d behind the fabric
+//   plane from halfway through the lean up to their heads, so the loop above passes in front of
+//   every head.
 
 #include <array>
 #include <vector>

@@ -22,6 +22,10 @@ struct CellMove {
   int rank = 0;
   //! How many places that crossing order has (1: the loop crosses nothing).
   int ranks = 1;
+  //! Loops of one course moved alike side by side (a cable's pair): how many, and this one's place
+  //! among them from the left (0 for a loop that stays).
+  int abreast = 1;
+  int alongside = 0;
   //! Its destination needle holds other loops too (a decrease): the loop above pulls through all.
   bool stacked = false;
   //! The loop has no parent: it was made on a needle emptied by a transfer (an eyelet's loop).

@@ -78,6 +78,18 @@ std::optional<LoopMoves> loopMoves(const StitchGraph& graph, const std::string& 
       any = any || m.shift != 0;
       movers.push_back(v);
     }
+    // Runs of neighbours moved alike.
+    for (int col = 0; col < moves.columns;) {
+      const int shift = moves.cells[idx(long{row} * moves.columns + col)].shift;
+      int end = col + 1;
+      while (end < moves.columns && shift != 0 && moves.cells[idx(long{row} * moves.columns + end)].shift == shift) ++end;
+      for (int k = col; k < end; ++k) {
+        CellMove& m = moves.cells[idx(long{row} * moves.columns + k)];
+        m.abreast = end - col;
+        m.alongside = k - col;
+      }
+      col = end;
+    }
     // Crossing groups: a moved loop and every loop whose wale lies between its own and its
     // destination, chained while their spans overlap.
     std::vector<std::pair<std::int64_t, std::int64_t>> spans;
