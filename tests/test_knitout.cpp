@@ -22,6 +22,7 @@
 
 #include "knitsim/stitch/knitout.hpp"
 #include "knitsim/stitch/knitout_chart.hpp"
+#include "knitsim/stitch/knitout_moves.hpp"
 #include "process.hpp"
 
 namespace {
@@ -904,7 +905,9 @@ TEST(KnitoutCommands, ExampleProgramsBuildFabrics) {
     ASSERT_EQ(r.exitCode, 0) << name << ": " << r.err;
     const auto j = nlohmann::json::parse(r.out);
     const StitchChart body = knitoutStitchChart(loadKnitoutFile(program), program);
-    const StitchChart repeat = smallestRepeat(body);
+    // Loops moved to other needles (the lace) are drawn cell by cell: the repeat is the body.
+    const bool moved = knitout::loopMoves(loadKnitoutFile(program), program).has_value();
+    const StitchChart repeat = moved ? body : smallestRepeat(body);
     EXPECT_EQ(j.at("structure").at("repeat_courses").get<int>(), repeat.rows()) << name;
     EXPECT_EQ(j.at("structure").at("repeat_wales").get<int>(), repeat.columns()) << name;
     int stitches = 0;
