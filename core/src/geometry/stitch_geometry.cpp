@@ -1,5 +1,6 @@
 #include "knitsim/geometry/stitch_geometry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -15,7 +16,44 @@ constexpr double kFloatRise = 0.08;
 
 size_t idx(long i) { return static_cast<size_t>(i); }
 
+double smoothstep(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
 }  // namespace
+
+void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
+                    const LoopParameters& loop, int side) {
+  if (move.shift == 0 && move.ranks <= 1) return;
+  // The legs cross the parent's head up to (H - C)/H of the loop's height: the lean starts a little
+  // below (its first tenth hardly moves them) and is done at about P3 and P5 (0.7874), where the
+  // loop above meets the head. Over a longer height a loop leaning two pitches keeps clearer of
+  // its own lower legs and of its neighbours.
+  const double leave = std::clamp((loop.loopHeight - loop.courseSpacing) / loop.loopHeight - 0.08, 0.0, 0.6);
+  const double done = leave + 0.7 * (1.0 - leave);
+  const double d = loop.yarnDiameter;
+  for (int k = 0; k < kCellDataPoints; ++k) {
+    const double fy = kTableI[idx(kPathOrder[idx(k)])][1];
+    const double lean = smoothstep((fy - leave) / (done - leave));
+    Vec3& p = points[idx(k)];
+    p.x() += move.shift * loop.loopWidth * lean;
+    // Loops leaning over others overlap them from early in the lean to late in it: a plateau.
+    const double over = std::min(1.0, 6.0 * lean * (1.0 - lean));
+    // Of two loops leaning side by side (a cable's pair) the second lies half a diameter further
+    // out (front or back) than the first, or their parallel legs would touch.
+    if (move.abreast > 1 && move.alongside % 2 == 1) p.z() += (move.rank == 0 ? 0.5 : -0.5) * side * d * over;
+    if (move.ranks <= 1) continue;
+    if (move.stacked) {
+      // Behind the first loop of the stack from halfway through the lean up to the head.
+      const double back = smoothstep((fy - leave) / (0.5 * (done - leave)));
+      if (move.rank > 0) p.z() = (1.0 - back) * p.z() - back * side * move.rank * d;
+    } else if (move.rank == 0) {
+      // The cable's front loops rise where they pass over the others, which keep the knit's z.
+      p.z() += 1.5 * side * d * over;
+    }
+  }
+}
 
 std::array<Vec3, kCellDataPoints> loopCellPoints(StitchType type, const LoopParameters& loop,
                                                  int held, int tuckSide,
@@ -57,7 +95,12 @@ std::array<Vec3, kCellDataPoints> loopCellPoints(StitchType type, const LoopPara
 
 std::vector<std::vector<CoursePath>> coursePaths(const StitchPattern& pattern,
                                                  const LoopParameters& loop,
-                                                 const LoopDisplacements& displacements) {
+                                                 const LoopDisplacements& displacements,
+                                                 const LoopMoves* moves) {
+  if (moves && (moves->rows != pattern.rows() || moves->columns != pattern.columns()))
+    throw InvalidInputError("coursePaths: the moves' " + std::to_string(moves->rows) + " x " +
+                            std::to_string(moves->columns) + " cells are not the pattern's " +
+                            std::to_string(pattern.rows()) + " x " + std::to_string(pattern.columns()));
   const int columns = pattern.columns();
   const double w = loop.loopWidth;
   std::vector<std::vector<CoursePath>> rows(idx(pattern.rows()));
@@ -119,7 +162,9 @@ std::vector<std::vector<CoursePath>> coursePaths(const StitchPattern& pattern,
         } else {
           const int held = pattern.heldCourses(i, j);
           const int side = pattern.nextLoopAbove(i, j) == StitchType::Purl ? -1 : 1;
-          const auto cell = loopCellPoints(type, loop, held, side, displacements);
+          auto cell = loopCellPoints(type, loop, held, side, displacements);
+          if (moves && (type == StitchType::Knit || type == StitchType::Purl))
+            moveLoopPoints(cell, moves->at(i, j), loop, type == StitchType::Knit ? 1 : -1);
           for (int k = 0; k < kCellDataPoints; ++k) out[k] = corner + cell[idx(k)];
         }
       }
