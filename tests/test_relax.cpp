@@ -16,6 +16,7 @@
 #include "knitsim/machine/machine_settings.hpp"
 #include "knitsim/mechanics/relax.hpp"
 #include "knitsim/spec/spec.hpp"
+#include "crossings_check.hpp"
 #include "process.hpp"
 #include "test_support.hpp"
 
@@ -26,6 +27,10 @@ size_t idx(int i) {
   return static_cast<size_t>(i);
 }
 
+// The yarns of the symmetric tests: thick enough to collide, well below W/4 (where the relaxed
+// loop keeps its mirror symmetry).
+constexpr double kSymmetricDiameterRatio = 0.22;
+
 // Loops drawn from the documented valid range (relax.hpp), yarns thick enough to collide.
 LoopParameters randomRelaxLoop(std::mt19937& rng) {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
@@ -35,7 +40,7 @@ LoopParameters randomRelaxLoop(std::mt19937& rng) {
   p.loopHeight = p.loopWidth * in(kRelaxHeightRatio[0], kRelaxHeightRatio[1]);
   p.courseSpacing = p.loopHeight * in(kRelaxSpacingRatio[0], kRelaxSpacingRatio[1]);
   p.thickness = p.loopWidth * in(kRelaxThicknessRatio[0], kRelaxThicknessRatio[1]);
-  p.yarnDiameter = p.loopWidth * in(0.12, kRelaxMaxDiameterRatio);
+  p.yarnDiameter = p.loopWidth * in(0.12, kSymmetricDiameterRatio);
   return p;
 }
 
@@ -202,7 +207,7 @@ TEST(Relax, AFailureReportsTheBestClearanceReached) {
     const RelaxationReport report = relaxLoop(p, p.yarnDiameter, zeroDisplacements(), options);
     EXPECT_GE(report.clearanceAfter, report.targetClearance) << p;  // cleared: then truly
     EXPECT_NEAR(report.loopLengthAfter / 2.6, 1.0, 1e-3) << p;
-  } catch (const InvalidParameterError& e) {
+  } catch (const NumericalError& e) {
     const std::string what = e.what();
     const std::string key = "the best clearance reached is ";
     const auto at = what.find(key);
@@ -247,9 +252,155 @@ TEST(Relax, OutsideTheRangeThrowsNamingRelax) {
   try {
     (void)relaxLoop(p, p.yarnDiameter);
     FAIL() << "no error for d = 1.5 W";
-  } catch (const InvalidParameterError& e) {
-    EXPECT_EQ(e.field(), "relax");
-    EXPECT_NE(std::string(e.what()).find("d/W <="), std::string::npos) << e.what();
+  } catch (const NumericalError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("relax: ", 0), 0U) << what;
+    EXPECT_NE(what.find("d/W <="), std::string::npos) << what;
+    EXPECT_NE(what.find("the clearance is "), std::string::npos) << what;
+  }
+}
+
+// ---- thick yarns: d/W from 0.20 to 0.35 ---------------------------------------------------------
+
+// Knit legs in front of the head they pass through (docs/patterns.md), each leg of loop (1, 1)
+// separately; returns the crossings checked.
+int checkLegsInFrontOfTheHead(const Fabric& f, const std::string& what) {
+  int checked = 0;
+  const int slot = test::faceSlot(f, 0, 1);
+  const auto range = test::headRange(f, 0, slot, 1);
+  const test::Stretch head = test::sampleStretch(f, 0, slot, range[0], range[1], 120);
+  for (const auto& [u0, u1] : {std::pair{1.05, 1.5}, std::pair{1.5, 1.95}}) {
+    const test::Stretch leg = test::sampleStretch(f, 1, test::faceSlot(f, 1, 1), u0, u1, 120);
+    const auto xs = test::crossings(leg, head);
+    EXPECT_GE(xs.size(), 1U) << what << ": the leg u " << u0 << " to " << u1
+                             << " of loop (1, 1) does not cross the head of (0, 1)";
+    for (const test::Crossing& x : xs) {
+      ++checked;
+      EXPECT_GT(x.za, x.zb) << what << ": the leg of (1, 1) at u " << x.ua
+                            << " lies behind the head of (0, 1)";
+    }
+  }
+  return checked;
+}
+
+// One periodic cubic through the moved points, C2 at the joint between two loops.
+void checkPeriodicCubic(const Fabric& fabric, const std::string& what) {
+  const LoopCenterline& c = fabric.centerline();
+  EXPECT_EQ(c.curve.degree(), 3) << what;
+  for (size_t k = 0; k < kPathOrder.size(); ++k) {
+    const Vec3 expected = fabric.dataPoints()[idx(kPathOrder[k])];
+    EXPECT_LT((c.curve.point(c.dataParameters[k]) - expected).norm(), 1e-12) << what << " k " << k;
+  }
+  const auto left = c.curve.derivatives(1.0, 2, KnotSide::Left);
+  const auto right = c.curve.derivatives(1.0, 2, KnotSide::Right);
+  for (size_t order = 0; order < 3; ++order)
+    EXPECT_LT((left[order] - right[order]).norm(), 1e-9 * (1.0 + right[order].norm()))
+        << what << " derivative " << order;
+  const double w = fabric.loop().loopWidth;
+  EXPECT_LT((c.curve.point(1.0) - Vec3(w, 0.0, 0.0)).norm(), 1e-12) << what;
+}
+
+// A bare --relax up to d/W 0.35 (it used to stop at 0.245): seeded loops of sensible shapes,
+// the yarn drawn from d/W 0.20 to 0.35, the length free (no stitch length).
+TEST(Relax, ThickYarnsClearKeepingTheConventions) {
+  const std::uint32_t seed = test::testSeed(65);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const auto in = [&](double lo, double hi) { return lo + (hi - lo) * u01(rng); };
+  // Unoptimised (sanitizer) builds: one loop, each relaxation is ~50x slower.
+  const int trials = test::kOptimizedBuild ? 2 : 1;
+  for (int trial = 0; trial < trials; ++trial) {
+    LoopParameters p;
+    p.loopWidth = in(0.5, 1.5);
+    p.loopHeight = p.loopWidth * in(1.0, 1.5);
+    p.courseSpacing = p.loopHeight * in(0.55, 0.7);
+    p.thickness = p.loopWidth * in(0.3, 0.45);
+    // One trial each half of the range, so the thickest yarns are always among them; the
+    // unoptimised build takes the thick half.
+    const double lo = test::kOptimizedBuild && trial == 0 ? 0.20 : 0.275;
+    p.yarnDiameter = p.loopWidth * in(lo, lo + 0.075);
+    std::ostringstream what;
+    what << p << " d/W " << p.yarnDiameter / p.loopWidth << " seed " << seed;
+    FabricSpec spec;
+    spec.loop = p;
+    spec.courses = 3;
+    spec.wales = 3;
+    spec.relax = true;
+    try {
+      const Fabric fabric(spec);
+      ASSERT_TRUE(fabric.relaxation().has_value()) << what.str();
+      EXPECT_GE(minimumClearance(fabric).distance, p.yarnDiameter * (1.0 - 1e-3)) << what.str();
+      EXPECT_TRUE(sameCrossingOrder(yarnCrossings(loopCenterline(p), p.courseSpacing),
+                                    yarnCrossings(fabric.centerline(), p.courseSpacing)))
+          << what.str();
+      EXPECT_GE(checkLegsInFrontOfTheHead(fabric, what.str()), 2) << what.str();
+      checkPeriodicCubic(fabric, what.str());
+      EXPECT_EQ(fabric.relaxation()->displacements[0], Vec3::Zero()) << what.str();
+      EXPECT_EQ(fabric.relaxation()->displacements[8], Vec3::Zero()) << what.str();
+    } catch (const NumericalError& e) {
+      ADD_FAILURE() << what.str() << ": " << e.what();
+    }
+  }
+}
+
+// With a stitch length the loop length is held to 0.1 %: seeded stitch lengths and yarns up to
+// d/W 0.25 clear so; a yarn the loop of that length cannot take (it jams: l/d below about 14)
+// fails with a NumericalError that says how far it got, never a silent bad shape.
+TEST(Relax, ThickYarnsHoldTheStitchLengthOrReportTheJam) {
+  const std::uint32_t seed = test::testSeed(66);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const auto in = [&](double lo, double hi) { return lo + (hi - lo) * u01(rng); };
+  FabricSpec s;
+  s.stitchLength = in(2.5, 3.2);
+  s.yarnCount = YarnCount{20.0, CountSystem::Tex};
+  const LoopParameters shape = resolveFabricSpec(s).loop;  // W from the stitch length alone
+  std::ostringstream what;
+  // The tex that gives d/W = r (d = 4.44e-3·sqrt(tex/ρ) cm, cotton).
+  const auto texFor = [&](double r) {
+    const double dCm = 0.1 * r * shape.loopWidth;
+    return kCottonDensity * std::pow(dCm / 4.44e-3, 2.0);
+  };
+  s.yarnCount = YarnCount{texFor(in(0.20, 0.25)), CountSystem::Tex};
+  s.relax = true;
+  s.courses = 3;
+  s.wales = 3;
+  const FabricSpec clear = resolveFabricSpec(s);
+  what << "L " << *s.stitchLength << " " << clear.loop << " d/W "
+       << clear.loop.yarnDiameter / clear.loop.loopWidth << " seed " << seed;
+  try {
+    const Fabric fabric(clear);
+    const FabricAnalysis a = analyzeFabric(fabric);
+    EXPECT_NEAR(a.loopLengthMm / *s.stitchLength, 1.0, 1e-3) << what.str();
+    EXPECT_GE(minimumClearance(fabric).distance, clear.loop.yarnDiameter * (1.0 - 1e-3))
+        << what.str();
+    EXPECT_GE(checkLegsInFrontOfTheHead(fabric, what.str()), 2) << what.str();
+    checkPeriodicCubic(fabric, what.str());
+  } catch (const NumericalError& e) {
+    ADD_FAILURE() << what.str() << ": " << e.what();
+  }
+
+  // Jammed: d/W 0.30 to 0.35 with the length held is l/d 11 to 13. Few steps suffice to show the
+  // failure's form (the unbounded search costs 20 s and fails the same way).
+  LoopParameters jam = clear.loop;
+  jam.yarnDiameter = jam.loopWidth * in(0.30, 0.35);
+  RelaxOptions options;
+  options.maxIterations = 8;
+  std::ostringstream jammed;
+  jammed << jam << " d/W " << jam.yarnDiameter / jam.loopWidth << " seed " << seed;
+  const double before = clearanceOf(jam, zeroDisplacements());
+  try {
+    (void)relaxLoop(jam, jam.yarnDiameter, zeroDisplacements(), options);
+    ADD_FAILURE() << jammed.str() << ": a jammed loop cleared with its length held";
+  } catch (const NumericalError& e) {
+    const std::string message = e.what();
+    const std::string key = "the best clearance reached is ";
+    const auto at = message.find(key);
+    ASSERT_NE(at, std::string::npos) << jammed.str() << ": " << message;
+    const double best = std::stod(message.substr(at + key.size()));
+    EXPECT_GE(best, before) << jammed.str() << ": " << message;
+    EXPECT_LT(best, jam.yarnDiameter) << jammed.str() << ": " << message;
+    EXPECT_NE(message.find("d/W"), std::string::npos) << message;
   }
 }
 
@@ -348,8 +499,9 @@ TEST(RelaxCli, EverySubcommandTakesRelax) {
     const auto r = knitsim(std::string(command) + " --relax -m 2 -n 2");
     EXPECT_EQ(r.exitCode, 0) << command << ": " << r.err;
   }
+  // Thicker than the course spacing: nothing can clear it, a run-time failure (exit 1).
   const auto bad = knitsim("analyze --relax -d 1.2");
-  EXPECT_EQ(bad.exitCode, 2) << bad.err;
+  EXPECT_EQ(bad.exitCode, 1) << bad.err;
   EXPECT_NE(bad.err.find("relax"), std::string::npos) << bad.err;
 }
 

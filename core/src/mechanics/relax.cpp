@@ -30,8 +30,20 @@ size_t idx(int i) {
 constexpr int kVariables = 3 * static_cast<int>(kMirrorPairs.size()) + 2;
 const double kPairScale = 1.0 / std::numbers::sqrt2;
 
+// Without the symmetry (a yarn too thick for the symmetric loop, see relaxLoop): (x, y, z) of
+// every point but the joints P0 and P8, in id order.
+constexpr std::array<int, 15> kFreePoints = {1, 2, 3, 4, 5, 6, 7, 9, 10, 11, 12, 13, 14, 15, 16};
+constexpr int kFreeVariables = 3 * static_cast<int>(kFreePoints.size());
+
 LoopDisplacements toDisplacements(const VecX& y, const LoopDisplacements& start) {
   LoopDisplacements d = start;
+  if (y.size() == kFreeVariables) {
+    for (size_t k = 0; k < kFreePoints.size(); ++k) {
+      const Eigen::Index base = static_cast<Eigen::Index>(3 * k);
+      d[idx(kFreePoints[k])] += Vec3(y[base], y[base + 1], y[base + 2]);
+    }
+    return d;
+  }
   for (size_t p = 0; p < kMirrorPairs.size(); ++p) {
     const Eigen::Index base = static_cast<Eigen::Index>(3 * p);
     const Vec3 v = kPairScale * Vec3(y[base], y[base + 1], y[base + 2]);
@@ -147,19 +159,25 @@ VecX elasticLeastNorm(const MatX& a, const VecX& b, Eigen::Index equalities, con
   VecX x = x0;
   lambda = VecX::Zero(a.rows());
   const double scale = 1.0 + sigma;
+  // The rows as contiguous columns, and their squared norms: the sweeps run over them thousands
+  // of times.
+  const MatX rows = a.transpose();
+  const VecX norm2 = rows.colwise().squaredNorm().transpose();
   for (int sweep = 0; sweep < 5000; ++sweep) {
     double change = 0.0;
     for (Eigen::Index i = 0; i < a.rows(); ++i) {
-      const double norm2 = a.row(i).squaredNorm();
-      if (norm2 < 1e-300) continue;
-      const double wanted = lambda[i] + scale * (b[i] - a.row(i).dot(x)) / norm2;
+      if (norm2[i] < 1e-300) continue;
+      const auto row = rows.col(i);
+      const double wanted = lambda[i] + scale * (b[i] - row.dot(x)) / norm2[i];
       const double next = std::clamp(wanted, i < equalities ? -cap : 0.0, cap);
       const double delta = next - lambda[i];
+      if (delta == 0.0) continue;
       lambda[i] = next;
-      x += (delta / scale) * a.row(i).transpose();
-      change = std::max(change, std::abs(delta) * std::sqrt(norm2) / scale);
+      x += (delta / scale) * row;
+      change = std::max(change, std::abs(delta) * std::sqrt(norm2[i]) / scale);
     }
-    if (change < 1e-15) break;
+    // Converged to far below the steps' resolution (cap is the loop width).
+    if (change < 1e-12 * cap) break;
   }
   return x;
 }
@@ -170,15 +188,24 @@ double exactClearance(const LoopCenterline& centerline, double courseSpacing) {
       .distance;
 }
 
-[[noreturn]] void outOfRange(const LoopParameters& loop, double d, const std::string& why) {
+// The loop and yarn a failure message names.
+std::string loopText(const LoopParameters& loop, double d) {
+  std::ostringstream text;
+  text << "W " << loop.loopWidth << ", H " << loop.loopHeight << ", C " << loop.courseSpacing
+       << ", T " << loop.thickness << ", d " << d << " mm, d/W " << d / loop.loopWidth;
+  return text.str();
+}
+
+// The relaxation could not clear the yarn: a run-time failure (the loop cannot take a yarn this
+// thick, it jams), which says how far it got.
+[[noreturn]] void cannotClear(const LoopParameters& loop, double d, const std::string& why) {
   std::ostringstream msg;
-  msg << why << " (W " << loop.loopWidth << ", H " << loop.loopHeight << ", C "
-      << loop.courseSpacing << ", T " << loop.thickness << ", d " << d
-      << " mm); relaxation is known to work for d/W <= " << kRelaxMaxDiameterRatio << ", H/W "
-      << kRelaxHeightRatio[0] << " to " << kRelaxHeightRatio[1] << ", C/H " << kRelaxSpacingRatio[0]
-      << " to " << kRelaxSpacingRatio[1] << " and T/W " << kRelaxThicknessRatio[0] << " to "
-      << kRelaxThicknessRatio[1] << " (docs/validation.md)";
-  throw InvalidParameterError("relax", msg.str());
+  msg << "relax: " << why << " (" << loopText(loop, d)
+      << "); the geometric clearing is known to work for d/W <= " << kRelaxMaxDiameterRatio
+      << ", H/W " << kRelaxHeightRatio[0] << " to " << kRelaxHeightRatio[1] << ", C/H "
+      << kRelaxSpacingRatio[0] << " to " << kRelaxSpacingRatio[1] << " and T/W "
+      << kRelaxThicknessRatio[0] << " to " << kRelaxThicknessRatio[1] << " (docs/validation.md)";
+  throw NumericalError(msg.str());
 }
 
 }  // namespace
@@ -267,6 +294,219 @@ bool sameCrossingOrder(const std::vector<Crossing>& before, const std::vector<Cr
   return true;
 }
 
+namespace {
+
+// One evaluated iterate: what the merit function and the choice of the best need.
+struct Iterate {
+  VecX y;
+  double clearance = 0.0;  // exact
+  CenterlinePair closest;  // where it is
+  double length = 0.0;
+  double objective = 0.0;  // ½|y|²: half the sum of squared displacements
+  [[nodiscard]] double shortfall(double goal) const { return std::max(0.0, goal - clearance); }
+};
+
+// The clearing of one loop: sequential elastic least-norm steps on the linearised clearance
+// constraints (and the length), in two kinds of run. A pulled run minimises the movement (the
+// least sum of squared displacements from the caller's start) under the constraints; a parting
+// run seeks feasibility only (each step the least change that meets the linearised constraints)
+// and stops at the first iterate that clears, from which a pulled run then takes back what
+// movement it can. Every run feeds one record of the best iterate and of how far any got.
+class Clearing {
+ public:
+  Clearing(const LoopParameters& loop, double yarnDiameter, const LoopDisplacements& start,
+           const RelaxOptions& options, const std::vector<Crossing>& crossingsBefore,
+           double lengthBefore, double clearanceBefore)
+      : loop_(loop),
+        c_(loop.courseSpacing),
+        d_(yarnDiameter),
+        target_(yarnDiameter * (1.0 + options.margin)),
+        start_(start),
+        crossingsBefore_(crossingsBefore),
+        holdLength_(options.keepLoopLength),
+        lengthBefore_(lengthBefore),
+        lengthSlack_(options.loopLengthTolerance * lengthBefore),
+        maxIterations_(options.maxIterations),
+        bestClearanceReached(clearanceBefore) {}
+
+  [[nodiscard]] LoopCenterline centerlineOf(const VecX& vars) const {
+    return loopCenterline(loop_, toDisplacements(vars, start_));
+  }
+
+  [[nodiscard]] Iterate evaluate(const VecX& vars) const {
+    Iterate it;
+    it.y = vars;
+    const LoopCenterline centerline = centerlineOf(vars);
+    it.closest = centerlineClearance(centerline, c_, kUnboundedFabric, kUnboundedFabric);
+    it.clearance = it.closest.distance;
+    it.length = loopLength(centerline);
+    it.objective = 0.5 * vars.squaredNorm();
+    return it;
+  }
+
+  [[nodiscard]] double lengthError(const Iterate& it) const {
+    return holdLength_ ? std::abs(it.length - lengthBefore_) : 0.0;
+  }
+  [[nodiscard]] bool feasible(const Iterate& it) const {
+    return it.clearance >= target_ && lengthError(it) <= lengthSlack_;
+  }
+
+  // Records `it`; true when it is feasible with the crossings kept.
+  bool consider(const Iterate& it) {
+    bestClearanceReached = std::max(bestClearanceReached, it.clearance);
+    if (!feasible(it)) return false;
+    if (!sameCrossingOrder(crossingsBefore_, yarnCrossings(centerlineOf(it.y), c_))) {
+      clearedButCrossed = true;
+      return false;
+    }
+    if (!best || it.objective < best->objective) best = it;
+    return true;
+  }
+
+  // One run from y0; pull: least movement, otherwise parting (feasibility, see the class).
+  void run(const VecX& y0, bool pull) {
+    constexpr long kSamples = 96;
+    const double band = 1.5 * target_;  // pairs this close are linearised: they may become active
+    const double fdStep = 1e-6 * loop_.loopWidth;
+    const double radius = 0.5 * d_;  // the linearisation holds for moves small beside d
+    const double cap = loop_.loopWidth;  // per constraint; far above a feasible step's multipliers
+    // ℓ1 exact penalty: once the weights exceed the steps' multipliers, a step of the linearised
+    // problem decreases it, so the line search can refuse steps that make things worse. A
+    // parting run has no objective: its merit is the shortfall and the length error alone.
+    double clearanceWeight = pull ? 0.0 : 1.0;
+    double lengthWeight = pull ? 0.0 : 1.0;
+    const auto merit = [&](const Iterate& it) {
+      return (pull ? it.objective : 0.0) + clearanceWeight * it.shortfall(target_) +
+             lengthWeight * lengthError(it);
+    };
+    double sigma = 1.0;
+    // What the steps aim for: a little above the target, so that the iterates reach it rather
+    // than creep up on it (a parting run further: the pulled run after it gives it back);
+    // raised when the sampled constraints miss the exact pair.
+    double goal = target_ + (pull ? 2e-4 : 1e-2) * d_;
+    int goalRaises = 0;
+    int stalls = 0;
+    Iterate current = evaluate(y0);
+    double rise = 0.25 * std::max(target_ - current.clearance, 1e-3 * d_);
+    if (consider(current) && !pull) return;
+    for (int iteration = 0; iteration < maxIterations_; ++iteration) {
+      ++iterations;
+      const PeriodicCurve curve = centerlineOf(current.y).curve;
+      std::vector<NearPair> pairs = nearPairs(curve, c_, band, kSamples);
+      // The exact closest pair too: the sampled grid can miss it by a little.
+      if (std::isfinite(current.closest.distance))
+        pairs.push_back({current.closest.course, current.closest.u, current.closest.v,
+                         current.clearance});
+      const Eigen::Index equalities = holdLength_ ? 1 : 0;
+      const auto m = static_cast<Eigen::Index>(pairs.size()) + equalities;
+      VecX g(m);
+      if (holdLength_) g[0] = current.length;
+      for (size_t k = 0; k < pairs.size(); ++k)
+        g[static_cast<Eigen::Index>(k) + equalities] = pairs[k].distance;
+      // Distances are minima over (u, v): their derivative is the partial one at the minimiser.
+      const Eigen::Index variables = current.y.size();
+      MatX jacobian(m, variables);
+      for (Eigen::Index j = 0; j < variables; ++j) {
+        VecX moved = current.y;
+        moved[j] += fdStep;
+        const LoopCenterline perturbed = centerlineOf(moved);
+        if (holdLength_) jacobian(0, j) = (loopLength(perturbed) - g[0]) / fdStep;
+        for (size_t k = 0; k < pairs.size(); ++k) {
+          const auto row = static_cast<Eigen::Index>(k) + equalities;
+          jacobian(row, j) = (pairDistance(perturbed.curve, c_, pairs[k]) - g[row]) / fdStep;
+        }
+      }
+      // Linearised: g + J (y' - y) >= goal (length: = the length before). Pulled: least |y'|,
+      // damped towards y (σ: a Levenberg-Marquardt weight that grows when steps fail); parting:
+      // least |y' - y|.
+      // A parting run asks each step for a clearance a little above the current one (the
+      // linearisation of a thick yarn's many pairs, asked for d at once, has no solution near
+      // y, and the elastic step it gives runs to the radius without gaining anything).
+      const double stepGoal = pull ? goal : std::min(goal, current.clearance + rise);
+      VecX rhs = VecX::Constant(m, stepGoal) - g + jacobian * current.y;
+      if (holdLength_) rhs[0] = lengthBefore_ - g[0] + jacobian.row(0).dot(current.y);
+      VecX lambda;
+      const VecX x0 = pull ? VecX((sigma / (1.0 + sigma)) * current.y) : current.y;
+      const VecX next =
+          elasticLeastNorm(jacobian, rhs, equalities, x0, pull ? sigma : 0.0, cap, lambda);
+      VecX delta = next - current.y;
+      if (delta.norm() > radius) delta *= radius / delta.norm();
+      if (pull) {
+        double inequalitySum = 0.0;
+        for (Eigen::Index k = equalities; k < m; ++k) inequalitySum += lambda[k];
+        clearanceWeight = std::max(clearanceWeight, 2.0 * inequalitySum + 1e-3 * loop_.loopWidth);
+        if (holdLength_)
+          lengthWeight =
+              std::max(lengthWeight, 2.0 * std::abs(lambda[0]) + 1e-3 * loop_.loopWidth);
+      }
+
+      // Backtracking on the merit function: only a step that improves it is taken.
+      const double before = merit(current);
+      bool accepted = false;
+      bool cleared = false;
+      double t = 1.0;
+      for (int halving = 0; halving < 6; ++halving, t *= 0.5) {
+        const Iterate trial = evaluate(current.y + t * delta);
+        cleared = consider(trial);
+        if (merit(trial) < before) {
+          current = trial;
+          accepted = true;
+          break;
+        }
+      }
+      if (!pull && cleared) return;  // parted: the pulled run takes it from here
+      if (accepted && t == 1.0) {
+        sigma = std::max(0.25 * sigma, 1e-4);
+        rise = std::min(2.0 * rise, 0.5 * d_);
+      } else {
+        sigma = std::min(4.0 * sigma, 1e8);
+        rise = std::max(0.5 * rise, 1e-4 * d_);
+      }
+      // Stalled: the merit function has stopped falling (the steps only trade rounding).
+      const double gain = accepted ? before - merit(current) : 0.0;
+      stalls = gain <= 1e-9 * std::max(before, 1e-3 * d_ * d_) ? stalls + 1 : 0;
+      if (stalls >= 3 && feasible(current)) break;
+      if (stalls >= 3) {
+        // Converged on the sampled constraints but not on the exact clearance: ask for more.
+        if (goalRaises >= 5) break;
+        ++goalRaises;
+        stalls = 0;
+        goal += std::max(target_ - current.clearance, 1e-4 * d_);
+        sigma = 1.0;
+      }
+    }
+  }
+
+  // The variables of a z move of the data points (id order; mirror pairs take the first's).
+  [[nodiscard]] static VecX zMove(const std::array<double, kLoopDataPointCount>& dz) {
+    VecX y = VecX::Zero(kVariables);
+    for (size_t p = 0; p < kMirrorPairs.size(); ++p)
+      y[static_cast<Eigen::Index>(3 * p + 2)] = dz[idx(kMirrorPairs[p][0])] / kPairScale;
+    y[kVariables - 1] = dz[4];
+    return y;
+  }
+
+ private:
+  const LoopParameters& loop_;
+  double c_;
+  double d_;
+  double target_;
+  const LoopDisplacements& start_;
+  const std::vector<Crossing>& crossingsBefore_;
+  bool holdLength_;
+  double lengthBefore_;
+  double lengthSlack_;
+  int maxIterations_;
+
+ public:
+  std::optional<Iterate> best;  // feasible, crossings kept, least movement
+  double bestClearanceReached;  // the largest exact clearance of any iterate
+  bool clearedButCrossed = false;
+  int iterations = 0;
+};
+
+}  // namespace
+
 RelaxationReport relaxLoop(const LoopParameters& loop, double yarnDiameter,
                            const LoopDisplacements& start, const RelaxOptions& options) {
   loop.validate();
@@ -277,10 +517,11 @@ RelaxationReport relaxLoop(const LoopParameters& loop, double yarnDiameter,
   if (!(options.loopLengthTolerance >= 1e-9 && options.loopLengthTolerance <= 0.01))
     throw InvalidParameterError("relax", "the loop length tolerance must be from 1e-9 to 0.01");
   const double c = loop.courseSpacing;
-  const double target = yarnDiameter * (1.0 + options.margin);
+  const double w = loop.loopWidth;
+  const double d = yarnDiameter;
 
   RelaxationReport report;
-  report.targetClearance = target;
+  report.targetClearance = d * (1.0 + options.margin);
   report.displacements = start;
   const LoopCenterline original = loopCenterline(loop, start);
   const std::vector<Crossing> crossingsBefore = yarnCrossings(original, c);
@@ -290,179 +531,68 @@ RelaxationReport relaxLoop(const LoopParameters& loop, double yarnDiameter,
   const double lengthBefore = loopLength(original);
   report.loopLengthBefore = lengthBefore;
   report.loopLengthAfter = lengthBefore;
-  if (report.clearanceBefore >= yarnDiameter) return report;  // nothing to resolve
+  if (report.clearanceBefore >= d) return report;  // nothing to resolve
+  std::ostringstream before;
+  before << "the clearance is " << report.clearanceBefore << " mm";
   // A point and its copy one course up are C apart, whatever the points do: d >= C never clears.
-  if (yarnDiameter >= c)
-    outOfRange(loop, yarnDiameter, "the yarn is thicker than the course spacing");
-  if (yarnDiameter > 2.0 * kRelaxMaxDiameterRatio * loop.loopWidth)
-    outOfRange(loop, yarnDiameter, "the yarn is far too thick for the loop width");
+  if (d >= c)
+    cannotClear(loop, d, "the yarn is thicker than the course spacing, " + before.str());
+  // Far beyond the range (d/W 0.35 already lengthens the loop by a third): not worth the steps.
+  if (d >= 0.5 * w)
+    cannotClear(loop, d, "the yarn is thicker than half the loop width, " + before.str());
 
-  // The yarn fed per needle is fixed: hold the loop's length (an equality in every step).
-  const bool holdLength = options.keepLoopLength;
-  const double lengthSlack = options.loopLengthTolerance * lengthBefore;
-
-  // Start from a small push along z = a·sin(2π·y/H): heads (upper legs) back, lower legs forward,
-  // which separates course i and i+1 where they have equal z, y = (H + C)/2.
-  VecX y = VecX::Zero(kVariables);
-  const double seed = 0.05 * yarnDiameter;
-  for (size_t p = 0; p < kMirrorPairs.size(); ++p) {
-    const double fy = kTableI[idx(kMirrorPairs[p][0])][1];
-    y[static_cast<Eigen::Index>(3 * p + 2)] =
-        seed * std::sin(2.0 * std::numbers::pi * fy) / kPairScale;
+  Clearing clearing(loop, d, start, options, crossingsBefore, lengthBefore,
+                    report.clearanceBefore);
+  // A yarn up to W/4: keep the mirror symmetry and start from a small push along
+  // z = a·sin(2π·y/H), heads (upper legs) back and lower legs forward, which separates course i
+  // and i+1 where they have equal z, y = (H + C)/2 (at equal z a z move has no first-order
+  // effect); clear with least movement.
+  if (d < kRelaxSymmetricDiameterRatio * w) {
+    std::array<double, kLoopDataPointCount> dz{};
+    for (int id = 0; id < kLoopDataPointCount; ++id)
+      dz[idx(id)] = 0.05 * d * std::sin(2.0 * std::numbers::pi * kTableI[idx(id)][1]);
+    clearing.run(Clearing::zMove(dz), true);
+  }
+  // Thicker, or when that failed: the symmetric loop cannot take it. A leg and its mirror
+  // images (x mirrored about W/2 and about 0) have the same y and z, which keeps each leg in a
+  // band of width W/2 - d; course 1's lower leg goes from behind course 0's leg (at its sinker)
+  // to in front of course 0's head, so somewhere beside course 0's upper leg it has the same z,
+  // and there the two, both in the band, are at most W/2 - d apart: d <= W/4. So the mirror
+  // symmetry goes (P0 and P8 stay, every other point moves freely), and the start parts what
+  // the symmetry held together: the right half of the loop a little in front of the left half
+  // (z + 0.5·d·(2·x/W - 1)), and course 0's upper legs (P3, P5) back and course 1's lower legs
+  // (P1, P7) forward by g = sqrt(d² - W²/16) in all, as the knit's legs lie in front of the head
+  // they pass through. From there a parting run seeks a clearing position and a pulled run
+  // takes back what movement it can.
+  if (!clearing.best) {
+    const double g = std::sqrt(std::max(d * d - w * w / 16.0, 0.0625 * d * d));
+    VecX y = VecX::Zero(kFreeVariables);
+    for (size_t k = 0; k < kFreePoints.size(); ++k) {
+      const int id = kFreePoints[k];
+      double dz = 0.5 * d * (2.0 * kTableI[idx(id)][0] - 1.0);
+      if (id == 1 || id == 7) dz += 0.5 * g;
+      if (id == 3 || id == 5) dz -= 0.5 * g;
+      y[static_cast<Eigen::Index>(3 * k + 2)] = dz;
+    }
+    clearing.run(y, false);
+    if (clearing.best) clearing.run(clearing.best->y, true);
   }
 
-  const auto centerlineOf = [&](const VecX& vars) {
-    return loopCenterline(loop, toDisplacements(vars, start));
-  };
-  // One evaluated iterate: what the merit function and the choice of the best need.
-  struct Iterate {
-    VecX y;
-    double clearance = 0.0;      // exact
-    CenterlinePair closest;      // where it is
-    double length = 0.0;
-    double objective = 0.0;      // ½|y|²: half the sum of squared displacements
-    [[nodiscard]] double shortfall(double goal) const { return std::max(0.0, goal - clearance); }
-  };
-  const auto evaluate = [&](const VecX& vars) {
-    Iterate it;
-    it.y = vars;
-    const LoopCenterline centerline = centerlineOf(vars);
-    it.closest = centerlineClearance(centerline, c, kUnboundedFabric, kUnboundedFabric);
-    it.clearance = it.closest.distance;
-    it.length = loopLength(centerline);
-    it.objective = 0.5 * vars.squaredNorm();
-    return it;
-  };
-  const auto lengthError = [&](const Iterate& it) {
-    return holdLength ? std::abs(it.length - lengthBefore) : 0.0;
-  };
-  // ℓ1 exact penalty: once the weights exceed the steps' multipliers, a step of the linearised
-  // problem decreases it, so the line search can refuse steps that make things worse.
-  double clearanceWeight = 0.0;
-  double lengthWeight = 0.0;
-  const auto merit = [&](const Iterate& it) {
-    return it.objective + clearanceWeight * it.shortfall(target) +
-           lengthWeight * lengthError(it);
-  };
-
-  // The best iterate seen: feasible (clearance, length, crossings) with the least movement; until
-  // there is one, the largest clearance reached is what a failure reports.
-  std::optional<Iterate> best;
-  double bestClearanceReached = report.clearanceBefore;
-  bool clearedButCrossed = false;
-  const auto consider = [&](const Iterate& it) {
-    bestClearanceReached = std::max(bestClearanceReached, it.clearance);
-    if (it.clearance < target || lengthError(it) > lengthSlack) return;
-    if (best && it.objective >= best->objective) return;
-    if (!sameCrossingOrder(crossingsBefore, yarnCrossings(centerlineOf(it.y), c))) {
-      clearedButCrossed = true;
-      return;
-    }
-    best = it;
-  };
-
-  constexpr long kSamples = 96;
-  const double band = 1.5 * target;  // pairs this close are linearised: they may become active
-  const double fdStep = 1e-6 * loop.loopWidth;
-  const double radius = 0.5 * yarnDiameter;  // the linearisation holds for moves small beside d
-  const double cap = loop.loopWidth;  // per constraint; far above a feasible step's multipliers
-  double sigma = 1.0;
-  // What the steps aim for: a little above the target, so that the iterates reach it rather than
-  // creep up on it; raised when the sampled constraints miss the exact pair.
-  double goal = target + 2e-4 * yarnDiameter;
-  int goalRaises = 0;
-  int stalls = 0;
-  int iterations = 0;
-  Iterate current = evaluate(y);
-  consider(current);
-  for (int iteration = 0; iteration < options.maxIterations; ++iteration) {
-    ++iterations;
-    const PeriodicCurve curve = centerlineOf(current.y).curve;
-    std::vector<NearPair> pairs = nearPairs(curve, c, band, kSamples);
-    // The exact closest pair too: the sampled grid can miss it by a little.
-    if (std::isfinite(current.closest.distance))
-      pairs.push_back({current.closest.course, current.closest.u, current.closest.v,
-                       current.clearance});
-    const Eigen::Index equalities = holdLength ? 1 : 0;
-    const auto m = static_cast<Eigen::Index>(pairs.size()) + equalities;
-    VecX g(m);
-    if (holdLength) g[0] = current.length;
-    for (size_t k = 0; k < pairs.size(); ++k)
-      g[static_cast<Eigen::Index>(k) + equalities] = pairs[k].distance;
-    // Distances are minima over (u, v): their derivative is the partial one at the minimiser.
-    MatX jacobian(m, kVariables);
-    for (int j = 0; j < kVariables; ++j) {
-      VecX moved = current.y;
-      moved[j] += fdStep;
-      const LoopCenterline perturbed = centerlineOf(moved);
-      if (holdLength) jacobian(0, j) = (loopLength(perturbed) - g[0]) / fdStep;
-      for (size_t k = 0; k < pairs.size(); ++k) {
-        const auto row = static_cast<Eigen::Index>(k) + equalities;
-        jacobian(row, j) = (pairDistance(perturbed.curve, c, pairs[k]) - g[row]) / fdStep;
-      }
-    }
-    // Linearised: g + J (y' - y) >= goal (length: = the length before), least |y'|, damped
-    // towards y (σ: a Levenberg-Marquardt weight that grows when steps fail).
-    VecX rhs = VecX::Constant(m, goal) - g + jacobian * current.y;
-    if (holdLength) rhs[0] = lengthBefore - g[0] + jacobian.row(0).dot(current.y);
-    VecX lambda;
-    const VecX x0 = (sigma / (1.0 + sigma)) * current.y;
-    const VecX next = elasticLeastNorm(jacobian, rhs, equalities, x0, sigma, cap, lambda);
-    VecX delta = next - current.y;
-    if (delta.norm() > radius) delta *= radius / delta.norm();
-    double inequalitySum = 0.0;
-    for (Eigen::Index k = equalities; k < m; ++k) inequalitySum += lambda[k];
-    clearanceWeight = std::max(clearanceWeight, 2.0 * inequalitySum + 1e-3 * loop.loopWidth);
-    if (holdLength)
-      lengthWeight = std::max(lengthWeight, 2.0 * std::abs(lambda[0]) + 1e-3 * loop.loopWidth);
-
-    // Backtracking on the merit function: only a step that improves it is taken.
-    const double before = merit(current);
-    bool accepted = false;
-    double t = 1.0;
-    for (int halving = 0; halving < 6; ++halving, t *= 0.5) {
-      const Iterate trial = evaluate(current.y + t * delta);
-      consider(trial);
-      if (merit(trial) < before) {
-        current = trial;
-        accepted = true;
-        break;
-      }
-    }
-    if (accepted && t == 1.0) {
-      sigma = std::max(0.25 * sigma, 1e-4);
-    } else {
-      sigma = std::min(4.0 * sigma, 1e8);
-    }
-    const bool feasible = current.clearance >= target && lengthError(current) <= lengthSlack;
-    // Stalled: the merit function has stopped falling (the steps only trade rounding).
-    const double gain = accepted ? before - merit(current) : 0.0;
-    stalls = gain <= 1e-9 * before ? stalls + 1 : 0;
-    if (stalls >= 3 && feasible) break;
-    if (stalls >= 3) {
-      // Converged on the sampled constraints but not on the exact clearance: ask for more.
-      if (goalRaises >= 5) break;
-      ++goalRaises;
-      stalls = 0;
-      goal += std::max(target - current.clearance, 1e-4 * yarnDiameter);
-      sigma = 1.0;
-    }
-  }
-
-  if (!best && clearedButCrossed)
-    outOfRange(loop, yarnDiameter,
-               "clearing the yarn would change which yarn is in front at a crossing");
-  if (!best) {
+  if (!clearing.best) {
     std::ostringstream why;
     why << "moving the data points did not clear the yarn: the best clearance reached is "
-        << bestClearanceReached << " mm after " << iterations << " steps";
-    outOfRange(loop, yarnDiameter, why.str());
+        << clearing.bestClearanceReached << " mm for a target of " << report.targetClearance
+        << " mm, after " << clearing.iterations << " steps";
+    if (clearing.clearedButCrossed)
+      why << " (an iterate that cleared it changed which yarn is in front at a crossing)";
+    cannotClear(loop, d, why.str());
   }
 
-  const LoopDisplacements moved = toDisplacements(best->y, start);
-  report.iterations = iterations;
-  report.clearanceAfter = best->clearance;
-  report.loopLengthAfter = best->length;
+  const Iterate& best = *clearing.best;
+  const LoopDisplacements moved = toDisplacements(best.y, start);
+  report.iterations = clearing.iterations;
+  report.clearanceAfter = best.clearance;
+  report.loopLengthAfter = best.length;
   report.displacements = moved;
   double sum = 0.0;
   for (int id = 0; id < kLoopDataPointCount; ++id) {

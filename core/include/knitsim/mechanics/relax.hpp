@@ -5,10 +5,13 @@
 // data points as little as it can (least sum of squared displacements) until the smallest distance
 // between yarn centrelines is at least the yarn diameter, keeping what the model promises:
 // - periodicity and C2 continuity: the moved points are interpolated as the paper's are;
-// - mirror symmetry about x = W/2: P_k and its partner move together, x mirrored;
-// - the joints: P0 and P8 stay put (P4, on the symmetry line, may move in y and z only);
+// - the joints: P0 and P8 stay put;
 // - the intermeshing: at every crossing of two yarns in the xy projection, the same yarn stays in
-//   front (yarnCrossings before and after must agree).
+//   front (yarnCrossings before and after must agree), so the knit's legs stay in front of the
+//   head they pass through;
+// - mirror symmetry about x = W/2 (P_k and its partner move together, x mirrored, P4 on the
+//   symmetry line) for yarns up to W/4: a symmetric loop cannot take a thicker one (relaxLoop
+//   says why), so above it the points move freely and the loop leans.
 
 #include <array>
 #include <nlohmann/json_fwd.hpp>
@@ -50,9 +53,12 @@ struct Crossing {
                                      const std::vector<Crossing>& after);
 
 //! The documented valid range of relaxLoop (docs/validation.md, tests/test_relax.cpp): d/W up to
-//! 0.22, H/W 0.8 to 2.2, C/H 0.45 to 0.85, T/W 0.2 to 0.6. Outside it relaxLoop may still succeed
-//! (it checks its result either way); when it cannot, it throws.
-inline constexpr double kRelaxMaxDiameterRatio = 0.22;                     //!< d / W
+//! 0.35, H/W 0.8 to 2.2, C/H 0.45 to 0.85, T/W 0.2 to 0.6; with the loop length held (a stitch
+//! length given) until the loop jams. Outside it relaxLoop may still succeed (it checks its result
+//! either way); when it cannot, it throws.
+inline constexpr double kRelaxMaxDiameterRatio = 0.35;                     //!< d / W
+//! Up to this d / W the relaxed loop keeps its mirror symmetry (d <= W/4, see relaxLoop).
+inline constexpr double kRelaxSymmetricDiameterRatio = 0.25;
 inline constexpr std::array<double, 2> kRelaxHeightRatio = {0.8, 2.2};     //!< H / W
 inline constexpr std::array<double, 2> kRelaxSpacingRatio = {0.45, 0.85};  //!< C / H
 inline constexpr std::array<double, 2> kRelaxThicknessRatio = {0.2, 0.6};  //!< T / W
@@ -83,21 +89,26 @@ struct RelaxOptions {
 
 //! Moves the data points of `loop`, starting from `start` (usually zero), as little as possible
 //! until the smallest distance between yarn centrelines of an unbounded fabric of these loops
-//! (centerlineClearance, knitsim/geometry/clearance.hpp) is at least `yarnDiameter · (1 + margin)`, keeping mirror symmetry,
-//! P0 and P8, periodicity, C2 continuity and the crossing order (see the file comment). Method:
-//! sequential least-norm steps on the linearised clearance constraints of every close pair of
-//! yarn stretches, started from a small push of the heads back and the legs forward (at the
-//! collision the yarns are side by side at equal z, where moving z has no first-order effect),
-//! and checked at the end with the exact clearance and the crossings. With keepLoopLength the
-//! loop length is a further (equality) constraint of every step. Each step is taken only as far as
-//! it lowers an exact-penalty merit function (½ sum of squared displacements plus weighted
-//! shortfalls of the exact clearance and of the length), halving it until it does; the steps are elastic (a
-//! linearisation that cannot be met is met as far as it can) and damped towards the current
-//! iterate when they fail. The result is the best iterate found (the least movement among those that clear, hold
-//! the length and keep the crossings), never merely the last one.
-//! When the given points already clear d, nothing moves.
-//! Throws InvalidParameterError("relax", ...) naming the valid range when no such displacement
-//! is found or it would change the crossing order, and the loop's own errors for invalid loops.
+//! (centerlineClearance, knitsim/geometry/clearance.hpp) is at least `yarnDiameter · (1 + margin)`,
+//! keeping P0 and P8, periodicity, C2 continuity and the crossing order, and the mirror symmetry
+//! where it can (see the file comment). Method: sequential least-norm steps on the linearised
+//! clearance constraints of every close pair of yarn stretches (and, with keepLoopLength, the loop
+//! length as an equality), each taken only as far as it lowers an exact-penalty merit function
+//! (½ sum of squared displacements plus weighted shortfalls of the exact clearance and of the
+//! length), elastic (a linearisation that cannot be met is met as far as it can) and damped towards
+//! the current iterate when they fail. A yarn below W/4 is cleared symmetrically from a small push
+//! of the heads back and the legs forward (at the collision the yarns are side by side at equal z,
+//! where moving z has no first-order effect). A thicker one (or when that fails) drops the symmetry:
+//! from a start that parts the halves of the loop and course 0's upper legs from course 1's lower
+//! legs in depth, feasibility-seeking steps (each asking a little more clearance than the last)
+//! find a clearing position, and least-movement steps then take back what they can. The result is
+//! the best iterate found (the least movement among those that clear, hold the length and keep the
+//! crossings), never merely the last one. When the given points already clear d, nothing moves.
+//! Throws NumericalError ("relax: ...") when no such displacement is found: the loop cannot take
+//! the yarn (it jams; with the length held this comes early, l/d about 14 for the default loop);
+//! the message gives the best clearance reached, the target and the loop. The same at once for
+//! d >= C, which no displacement can clear (a point and its copy one course up are C apart), and
+//! for d >= W/2, far beyond the range. The loop's own errors for invalid loops.
 [[nodiscard]] RelaxationReport relaxLoop(const LoopParameters& loop, double yarnDiameter,
                                          const LoopDisplacements& start = zeroDisplacements(),
                                          const RelaxOptions& options = {});
