@@ -585,6 +585,9 @@ RelaxationReport relaxLoop(const LoopParameters& loop, double yarnDiameter,
         << " mm, after " << clearing.iterations << " steps";
     if (clearing.clearedButCrossed)
       why << " (an iterate that cleared it changed which yarn is in front at a crossing)";
+    if (options.keepLoopLength)
+      why << "; the loop length is held at " << lengthBefore << " mm (a stitch length given), l/d "
+          << lengthBefore / d;
     cannotClear(loop, d, why.str());
   }
 
