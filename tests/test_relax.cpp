@@ -329,7 +329,9 @@ TEST(Relax, ThickYarnsClearKeepingTheConventions) {
     try {
       const Fabric fabric(spec);
       ASSERT_TRUE(fabric.relaxation().has_value()) << what.str();
+      // The analysis of this 3 × 3 fabric, and the relaxation's own of the unbounded one.
       EXPECT_GE(minimumClearance(fabric).distance, p.yarnDiameter * (1.0 - 1e-3)) << what.str();
+      EXPECT_GE(fabric.relaxation()->clearanceAfter, p.yarnDiameter * (1.0 - 1e-3)) << what.str();
       EXPECT_TRUE(sameCrossingOrder(yarnCrossings(loopCenterline(p), p.courseSpacing),
                                     yarnCrossings(fabric.centerline(), p.courseSpacing)))
           << what.str();

@@ -105,7 +105,8 @@ struct RelaxOptions {
 //! the best iterate found (the least movement among those that clear, hold the length and keep the
 //! crossings), never merely the last one. When the given points already clear d, nothing moves.
 //! Throws NumericalError ("relax: ...") when no such displacement is found: the loop cannot take
-//! the yarn (it jams; with the length held this comes early, l/d about 14 for the default loop);
+//! the yarn (it jams; with the length held this comes early: the default loop at L 2.8 mm clears
+//! at l/d 15.2 and fails at 14.6);
 //! the message gives the best clearance reached, the target and the loop. The same at once for
 //! d >= C, which no displacement can clear (a point and its copy one course up are C apart), and
 //! for d >= W/2, far beyond the range. The loop's own errors for invalid loops.
