@@ -60,10 +60,17 @@ inline int faceSlot(const Fabric& f, int i, int j) {
 
 // The head of a loop: the part of its cell within 0.2126·H of its top (Table I's P3 .. P5 for a
 // loop of ordinary height; the same top part of a loop held tall by tucks or misses).
-inline std::array<double, 2> headRange(const Fabric& f, int course, int slot, int wale) {
+// The highest y of a cell's yarn.
+inline double headTop(const Fabric& f, int course, int slot, int wale) {
   constexpr int kSteps = 400;
   double top = -1e300;
   for (int k = 0; k <= kSteps; ++k) top = std::max(top, f.coursePoint(course, wale + double(k) / kSteps, slot).y());
+  return top;
+}
+
+inline std::array<double, 2> headRange(const Fabric& f, int course, int slot, int wale) {
+  constexpr int kSteps = 400;
+  const double top = headTop(f, course, slot, wale);
   const double below = top - (1.0 - 0.7874) * f.loop().loopHeight;
   double first = wale + 1.0, last = wale;
   for (int k = 0; k <= kSteps; ++k) {

@@ -39,16 +39,18 @@ double term(const RepeatEnergy& e, int which, const Eigen::VectorXd& x, Eigen::V
   switch (which) {
     case 0: return e.bending(x, g);
     case 1: return e.contact(x, g, floor, activation, 0.7);
-    default: return e.length(x, g, multipliers, 37.0);
+    case 2: return e.length(x, g, multipliers, 37.0);
+    // A radius far above the yarn's, so that many leg/head pairs are inside its margin.
+    default: return e.side(x, g, 6.0 * activation, 5.0);
   }
 }
 
 // Every term's analytic gradient against central differences, on seeded random perturbations of
-// the start geometry of jersey, a rib and seed (several yarns, images in x and y).
+// the start geometry of jersey, a rib, seed and single pique (several yarns, images in x and y, tucks).
 TEST(Mechanics, GradientsMatchFiniteDifferences) {
   const std::uint32_t seed = test::testSeed(31);
   std::mt19937 rng(seed);
-  for (const char* name : {"jersey", "rib-1x1", "seed"}) {
+  for (const char* name : {"jersey", "rib-1x1", "seed", "single-pique"}) {
     const StitchPattern pattern(builtinPattern(name));
     const LoopParameters loop;
     const auto start = coursePaths(pattern, loop);
@@ -67,13 +69,14 @@ TEST(Mechanics, GradientsMatchFiniteDifferences) {
       // Contact: a floor well inside the smallest distance, an activation that takes many pairs.
       const double floor = 0.5 * energy.sampledClearance(x, 0.2);
       const double activation = 2.5 * loop.yarnDiameter / L;
-      for (int which = 0; which < 3; ++which) {
+      ASSERT_GT(energy.sidePairCount(), 0) << name << ": no leg/head pairs";
+      for (int which = 0; which < 4; ++which) {
         Eigen::VectorXd g, ga, gb;
         const double e0 = term(energy, which, x, g, multipliers, floor, activation);
         ASSERT_TRUE(std::isfinite(e0)) << name << " term " << which;
         const double scale = std::max(1.0, g.cwiseAbs().maxCoeff());
-        if (which == 1) {
-          ASSERT_GT(e0, 0.0) << name << ": no pair in the contact zone";
+        if (which == 1 || which == 3) {
+          ASSERT_GT(e0, 0.0) << name << ": no pair in the " << (which == 1 ? "contact zone" : "side margin");
         }
         double worst = 0.0;
         Eigen::Index at = 0;
@@ -90,7 +93,7 @@ TEST(Mechanics, GradientsMatchFiniteDifferences) {
           }
         }
         EXPECT_LT(worst / scale, 1e-5) << "seed " << seed << ", " << name << " trial " << trial << " term " << which
-                                      << " (0 bending, 1 contact, 2 length): variable " << at
+                                      << " (0 bending, 1 contact, 2 length, 3 crossing side): variable " << at
                                       << " of " << x.size() << ", largest gradient " << scale;
       }
     }

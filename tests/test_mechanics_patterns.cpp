@@ -34,6 +34,7 @@ using test::Stretch;
 
 using test::faceSlot;
 using test::headRange;
+using test::headTop;
 
 // Knit legs in front of every head they are pulled through, purl legs behind; returns the
 // crossings checked.
@@ -63,11 +64,18 @@ int checkLoopConventions(const Fabric& f, const std::string& what) {
                                  << ") should cross the head of (" << h << ", " << j << ")";
         for (const Crossing& x : xs) {
           ++checked;
+          // Where it fails: the z gap, the place along the upper cell and along the head, and
+          // how far the crossing lies below the head's top (in units of H).
+          std::ostringstream where;
+          where << " at u " << x.ua << " (head u " << x.ub << " of " << range[0] << " .. " << range[1]
+                << ", z gap " << x.za - x.zb << " mm, "
+                << (headTop(f, h, hs, j) - f.coursePoint(h, x.ub, hs).y()) / f.loop().loopHeight
+                << " H below its top)";
           if (type == StitchType::Knit)
-            EXPECT_GT(x.za, x.zb) << what << ": knit (" << i << ", " << j << ") at u " << x.ua
+            EXPECT_GT(x.za, x.zb) << what << ": knit (" << i << ", " << j << ")" << where.str()
                                   << " lies behind the head of (" << h << ", " << j << ")";
           else
-            EXPECT_LT(x.za, x.zb) << what << ": purl (" << i << ", " << j << ") at u " << x.ua
+            EXPECT_LT(x.za, x.zb) << what << ": purl (" << i << ", " << j << ")" << where.str()
                                   << " lies in front of the head of (" << h << ", " << j << ")";
         }
       }
@@ -160,14 +168,10 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
       EXPECT_EQ(name, "jersey");
       ASSERT_TRUE(fabric.relaxation()) << what.str();
     }
-    // The geometry stage's conventions, checked on the relaxed loops where they keep its layout.
-    // The relaxed rib-2x2, seed, single pique and cross miss keep their linking numbers (the
-    // relaxation checks them) but not this local picture: squeezed courses put some legs below
-    // the head's top part, or behind it (docs/validation.md section 7).
-    if (name == "jersey" || name == "reverse-jersey" || name == "rib-1x1" || name == "garter") {
-      EXPECT_GT(checkLoopConventions(fabric, what.str()), 0) << what.str();
-      (void)checkFloatsBehind(fabric, what.str());
-    }
+    // The conventions of docs/patterns.md on the relaxed loops, every pattern here (the
+    // relaxation keeps the legs on their side of the heads: RepeatEnergy::side).
+    EXPECT_GT(checkLoopConventions(fabric, what.str()), 0) << what.str();
+    (void)checkFloatsBehind(fabric, what.str());
   }
 }
 

@@ -16,6 +16,7 @@
 
 #include "knitsim/errors.hpp"
 #include "knitsim/geometry/loop_length.hpp"
+#include "knitsim/stitch/chart.hpp"
 
 namespace knitsim {
 
@@ -232,6 +233,99 @@ RepeatEnergy::RepeatEnergy(const std::vector<std::vector<CoursePath>>& start, do
   }
   // Two stretches of one yarn closer along it than this are neighbours, not a contact.
   selfExclusion_ = 3.0 * diameter_;
+  buildSidePairs();
+}
+
+void RepeatEnergy::buildSidePairs() {
+  // The stitch graph's leg/head crossings: the legs of a knit or purl at (i, j) (its cell without
+  // the tenth at each end, the feet) against the head of the loop it is pulled through, and of
+  // every tuck held with that loop (the top 0.2126 of an ordinary loop's height, Table I's P3 ..
+  // P5, of the lower cell in the start geometry), each with the side the conventions of
+  // docs/patterns.md give the legs: +z for a knit, -z for a purl.
+  std::vector<V3> p;
+  positions(start_, p, 0);
+  double height = kInf;  // an ordinary loop's height: the least y extent of a knit or purl cell
+  std::vector<std::vector<std::array<double, 2>>> extent(yarns_.size());
+  for (size_t yi = 0; yi < yarns_.size(); ++yi) {
+    extent[yi].assign(idx(yarns_[yi].columns), {kInf, -kInf});
+    for (int i = yarns_[yi].first; i < yarns_[yi].first + yarns_[yi].count; ++i) {
+      auto& e = extent[yi][idx(samples_[idx(i)].cell)];
+      e[0] = std::min(e[0], p[idx(i)].y()), e[1] = std::max(e[1], p[idx(i)].y());
+    }
+    for (int c = 0; c < yarns_[yi].columns; ++c) {
+      const StitchType t = startPaths_[yi].cells[idx(c)];
+      if (t == StitchType::Knit || t == StitchType::Purl)
+        height = std::min(height, extent[yi][idx(c)][1] - extent[yi][idx(c)][0]);
+    }
+  }
+  if (!std::isfinite(height)) return;
+  // The yarn of repeat row r that makes a loop (knit, purl or tuck) in column c; -1 where all miss.
+  const auto looper = [&](int r, int c) {
+    for (size_t yi = 0; yi < yarns_.size(); ++yi)
+      if (yarns_[yi].row == r && c < yarns_[yi].columns && startPaths_[yi].cells[idx(c)] != StitchType::Miss)
+        return static_cast<int>(yi);
+    return -1;
+  };
+  for (size_t yi = 0; yi < yarns_.size(); ++yi) {
+    const Yarn& up = yarns_[yi];
+    for (int c = 0; c < up.columns; ++c) {
+      const StitchType t = startPaths_[yi].cells[idx(c)];
+      if (t != StitchType::Knit && t != StitchType::Purl) continue;
+      const int sigma = t == StitchType::Knit ? 1 : -1;
+      std::vector<int> legs;
+      for (int i = up.first; i < up.first + up.count; ++i) {
+        const double f = samples_[idx(i)].u * up.columns - c;
+        if (samples_[idx(i)].cell == c && f > 0.1 && f < 0.9) legs.push_back(i);
+      }
+      for (int k = 1; k <= kMaxHeldCourses + 1; ++k) {
+        const int r = up.row - k;
+        const int rr = static_cast<int>(r - floorDiv(r, rows_) * rows_);
+        const int sy = static_cast<int>(floorDiv(r, rows_));  // the lower yarn's repeat in y
+        const int lo = looper(rr, c);
+        if (lo < 0) continue;  // every yarn misses: the loop below is held
+        const Yarn& down = yarns_[idx(lo)];
+        const double top = extent[idx(lo)][idx(c)][1];
+        for (int i = down.first; i < down.first + down.count; ++i) {
+          if (samples_[idx(i)].cell != c || p[idx(i)].y() < top - 0.2126 * height) continue;
+          for (int a : legs) sides_.push_back({a, i, sy, sigma});
+        }
+        if (startPaths_[idx(lo)].cells[idx(c)] != StitchType::Tuck) break;
+      }
+    }
+  }
+}
+
+double RepeatEnergy::side(const VecX& x, VecX& g, double radius, double stiffness) const {
+  // E = k c² max(0, m - σ Δz)², c = 1 - r²/ρ² over the pairs within ρ of each other in xy,
+  // m = c ρ / 2. Pairs at least ρ apart in 3D on the required side give nothing (Δz ≥ ρ √c ≥ m),
+  // so a state that keeps the conventions at clearance ρ feels no force from it.
+  if (sides_.empty() || !(radius > 0.0)) return 0.0;
+  std::vector<V3> p;
+  positions(x, p, 0);
+  const double wrep = x[wIndex_], hrep = rows_ * x[cIndex_];
+  if (!(wrep > 0.0)) return kInf;
+  const double r2max = radius * radius;
+  double e = 0.0;
+  for (const SidePair& q : sides_) {
+    V3 d = p[idx(q.a)] - p[idx(q.b)];
+    d.y() -= q.sy * hrep;
+    const double sx = std::round(d.x() / wrep);  // the nearest x image of the head
+    d.x() -= sx * wrep;
+    const double r2 = d.x() * d.x() + d.y() * d.y();
+    if (r2 >= r2max) continue;
+    const double c = 1.0 - r2 / r2max;
+    const double v = 0.5 * radius * c - q.sigma * d.z();
+    if (v <= 0.0) continue;
+    e += stiffness * c * c * v * v;
+    // dE/dc, and dc/d(dx, dy) = -2 (dx, dy) / ρ².
+    const double dc = stiffness * (2.0 * c * v * v + c * c * v * radius);
+    const V3 n(-2.0 * d.x() / r2max * dc, -2.0 * d.y() / r2max * dc, -2.0 * stiffness * c * c * v * q.sigma);
+    addPoint(g, samples_[idx(q.a)], samples_[idx(q.a)].b0, n);
+    addPoint(g, samples_[idx(q.b)], samples_[idx(q.b)].b0, -n);
+    g[wIndex_] -= n.x() * sx;
+    g[cIndex_] -= n.y() * q.sy * rows_;
+  }
+  return e;
 }
 
 void RepeatEnergy::positions(const VecX& x, std::vector<V3>& p, int order) const {
@@ -602,6 +696,7 @@ struct Objective {
   VecX best;
   double bestEnergy = kInf;
   long evaluations = 0;
+  double sideStiffness = 0.0;  // the crossing-side term, acting within the floor in xy
 
   double operator()(const VecX& x, VecX& g) {
     ++evaluations;
@@ -614,6 +709,7 @@ struct Objective {
     }
     e += energy.bending(x, g);
     e += energy.length(x, g, multipliers, penalty);
+    e += energy.side(x, g, floor, sideStiffness);
     if (e < referenceEnergy) reference = x, referenceEnergy = e;
     if (e < bestEnergy) best = x, bestEnergy = e;
     return e;
@@ -774,6 +870,8 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   VecX g0 = VecX::Zero(x.size());
   const double bend0 = energy.bending(x, g0);
   double stiffness = 1e-3 * bend0 / std::max(1, energy.cellCount());
+  // A leg half a diameter on the wrong side of a head costs about a cell's start bending energy.
+  const double sideStiffness = 4.0 * bend0 / std::max(1, energy.cellCount()) / (0.25 * d * d);
   double rmin = energy.sampledClearance(x, 2.0 * d);
   double floorNow = 0.0;
   int iterations = 0;
@@ -800,8 +898,22 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
     feasibleGradient = gnorm;
     feasibleClearance = c;
   };
-  for (int stage = 0; stage < options.maxStages; ++stage) {
+  bool boosted = false;   // the first final stage's floor raised by the gap between samples
+  bool settled = false;   // acceptFeasible: a feasible state whose gradient no longer falls
+  double halvedAt = kInf;  // the feasible gradient when it last halved
+  int stalled = 0;         // final-stage rounds since
+  for (int stage = 0; stage < options.maxStages && !settled; ++stage) {
     finalStage = rmin >= (finalFloor + floorBoost) * (1.0 + 1e-9);
+    if (finalStage && !boosted) {
+      // The contact acts between samples and the curves come closer between them than the
+      // samples do: raise the final floor by that gap now, as measured at the start of the final
+      // stage, rather than after a stationary point that falls short (a second final stage from
+      // a stationary point of the wrong radius costs as much as the first).
+      boosted = true;
+      const double gap = rmin - energy.clearance(x, 2.0 * d);
+      if (gap > 0.5 * options.clearanceMargin * d) floorBoost += gap;
+      finalStage = rmin >= (finalFloor + floorBoost) * (1.0 + 1e-9);
+    }
     double floor, activation;
     if (finalStage) {
       floor = finalFloor + floorBoost;
@@ -813,6 +925,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
     }
     floorNow = floor;
     Objective f{energy, floor, activation, stiffness, penalty, 0.3 * floor, multipliers, {}, kInf, {}, kInf, 0};
+    f.sideStiffness = sideStiffness;
     const int rounds = finalStage ? 16 : 1;
     double lastStretch = kInf;
     for (int round = 0; round < rounds; ++round) {
@@ -830,6 +943,15 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
       lastStretch = worst;
       if (!finalStage) break;
       if (options.acceptFeasible) consider(x, r.gradientNorm);
+      // A bare --relax asks for yarns that clear: once a feasible state is in hand, four rounds
+      // that do not halve its gradient end the search (the report says feasible, not converged).
+      if (feasible.size() == x.size()) {
+        if (feasibleGradient < 0.5 * halvedAt) halvedAt = feasibleGradient, stalled = 0;
+        else if (++stalled >= 4) {
+          settled = true;
+          break;
+        }
+      }
       if (stretch.cwiseAbs().maxCoeff() < options.maxStretch && r.gradientNorm <= 0.5 * accept)
         break;
       if (iterations >= options.maxIterations) break;

@@ -141,6 +141,14 @@ class RepeatEnergy {
   //! than `activation`; +infinity when a pair is at or inside the floor.
   double contact(const Eigen::VectorXd& x, Eigen::VectorXd& g, double floor, double activation,
                  double stiffness) const;
+  //! The crossing sides of the stitch graph: at every pair of a leg sample of a knit (purl) and a
+  //! sample of the head it is pulled through (and of the tucks held with it) within `radius` of
+  //! each other in the xy projection, k c² max(0, c·radius/2 - σ Δz)² with c = 1 - r²/radius²,
+  //! σ = +1 for a knit, -1 for a purl, Δz = z_leg - z_head: zero wherever the legs lie on their
+  //! side of the head (docs/patterns.md) at least `radius` from it.
+  double side(const Eigen::VectorXd& x, Eigen::VectorXd& g, double radius, double stiffness) const;
+  //! How many leg/head sample pairs the crossing-side term watches.
+  [[nodiscard]] int sidePairCount() const noexcept { return static_cast<int>(sides_.size()); }
   //! Σ λ_c g_c + μ/2 g_c² over cells (cell order: yarn by yarn).
   double length(const Eigen::VectorXd& x, Eigen::VectorXd& g, const Eigen::VectorXd& multipliers,
                 double penalty) const;
@@ -192,6 +200,12 @@ class RepeatEnergy {
     int i, j;
     int sx, sy;
   };
+  struct SidePair {
+    int a, b;   // leg sample, head sample
+    int sy;     // the head's yarn moved by sy repeats in y
+    int sigma;  // +1: the leg in front (+z), -1: behind
+  };
+  void buildSidePairs();
   void positions(const Eigen::VectorXd& x, std::vector<Eigen::Vector3d>& p, int order) const;
   void addPoint(Eigen::VectorXd& g, const Basis& b, const std::array<double, 4>& w,
                 const Eigen::Vector3d& d) const;
@@ -203,6 +217,7 @@ class RepeatEnergy {
   std::vector<Yarn> yarns_;
   std::vector<CoursePath> startPaths_;  // one per yarn
   std::vector<Basis> samples_;
+  std::vector<SidePair> sides_;
   std::vector<std::vector<double>> targets_;
   Eigen::VectorXd start_;
   int rows_ = 1, cellCount_ = 0, wIndex_ = 0, cIndex_ = 0;
