@@ -175,8 +175,9 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
   }
 }
 
-// Every built-in but single pique and cross miss, whose bare relax takes 75 to 110 s on the
-// shared 2-core machine (they run through the CLI: docs/validation.md section 7).
+// Every built-in but single pique and cross miss: their bare relax takes 45 to 55 s of CPU time
+// on the shared 2-core machine, and their relaxed fabrics still put some knit legs behind the
+// held head they pass, or beside it (docs/validation.md section 7).
 std::vector<std::string> quickPatterns() {
   std::vector<std::string> names = builtinPatternNames();
   std::erase_if(names, [](const std::string& n) { return n == "single-pique" || n == "cross-miss"; });

@@ -961,6 +961,11 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
     rmin = energy.sampledClearance(x, 2.0 * d);
     if (finalStage) {
       clearance = energy.clearance(x, 2.0 * d);
+      // Clear but not holding the lengths (a start whose near-cusp LBFGS cannot leave): another
+      // final stage at the same floor, its multipliers carried on.
+      if (clearance >= need && stretch.cwiseAbs().maxCoeff() >= 5e-3 && !settled &&
+          iterations < options.maxIterations)
+        continue;
       if (clearance >= need) break;
       floorBoost += (need - clearance) + 0.25 * options.clearanceMargin * d;
       continue;

@@ -8,6 +8,9 @@
 //                                                    one yarn, periodic images in x and y)
 //     + Σ_cells λ_c g_c + μ/2 g_c²                   length: g_c = (ℓ_c - L_c) / L_c, augmented
 //                                                    Lagrangian, so each cell holds its yarn
+//     + Σ k c² max(0, c·floor/2 - σ Δz)²             crossing sides: a knit's (σ = +1) or purl's
+//                                                    (-1) legs against the head it is pulled
+//                                                    through, where they meet in xy (side())
 // over the control points of every yarn AND the repeat's width and course spacing: the period
 // is free (periodic boundary with zero stress), so the fabric finds its own width and length.
 // At zero external load only the shape matters, so EI = 1 and lengths are in units of the stitch
