@@ -904,11 +904,13 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   int stalled = 0;         // final-stage rounds since
   for (int stage = 0; stage < options.maxStages && !settled; ++stage) {
     finalStage = rmin >= (finalFloor + floorBoost) * (1.0 + 1e-9);
-    if (finalStage && !boosted) {
+    if (finalStage && !boosted && options.acceptFeasible) {
       // The contact acts between samples and the curves come closer between them than the
       // samples do: raise the final floor by that gap now, as measured at the start of the final
       // stage, rather than after a stationary point that falls short (a second final stage from
-      // a stationary point of the wrong radius costs as much as the first).
+      // a stationary point of the wrong radius costs as much as the first). For a bare relax
+      // only: the gap at the start is wider than at the end, so the yarns come out 2 to 4 %
+      // clear of d, which would move the widths of --relax=physical by about 1 %.
       boosted = true;
       const double gap = rmin - energy.clearance(x, 2.0 * d);
       if (gap > 0.5 * options.clearanceMargin * d) floorBoost += gap;
