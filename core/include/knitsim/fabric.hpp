@@ -145,7 +145,7 @@ class Fabric {
   //! Validates the spec, combines its charts into the stitch pattern (checkKnittable), and builds
   //! every yarn path of one repeat once: through the data points moved by
   //! spec.dataPointDisplacements, or by relaxLoop when spec.relax in clear mode on jersey (for the
-  //! largest of the yarns' diameters; relaxLoop's InvalidParameterError("relax") passes), or by
+  //! largest of the yarns' diameters; its NumericalError, with the best clearance, passes), or by
   //! relaxPhysical in physical mode and for clear on other patterns: then loop() holds the relaxed
   //! W (repeat width / columns) and C, and H and T scaled by the relaxed yarns' y and z extent,
   //! and every path is the relaxed one (NumericalError when it does not converge).
