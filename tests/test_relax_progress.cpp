@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
-#include <regex>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -13,6 +16,7 @@
 #include "knitsim/mechanics/relax_progress.hpp"
 #include "knitsim/stitch/chart.hpp"
 #include "process.hpp"
+#include "test_support.hpp"
 
 namespace knitsim {
 namespace {
@@ -94,37 +98,55 @@ TEST(RelaxProgressCli, VerboseWritesARoundALineAndAPipeGetsNoProgressLine) {
   EXPECT_EQ(quiet.err, "") << "stderr is a file here: no progress line";
   const auto loud = test::runCommand(exe() + " analyze --pattern rib-1x1 --relax=physical -v -o /dev/null");
   ASSERT_EQ(loud.exitCode, 0) << loud.err;
-  const std::regex line(R"(knitsim: relax physical: stage (\d+)( \(final\))?, radius ([0-9.]+) of d, (\d+)/(\d+) iterations, energy \S+, gradient \S+ \(tolerance \S+\), stretch \S+, [0-9.]+ s)");
+  // "knitsim: relax physical: stage S[ (final)], radius R of d, I/M iterations, energy E,
+  // gradient G (tolerance T), stretch X, Y s", read field by field (std::regex trips GCC 12's
+  // maybe-uninitialized warning in the sanitizer build).
   int lines = 0;
   bool final = false;
-  std::string::size_type at = 0;
-  while (at < loud.err.size()) {
-    const auto end = loud.err.find('\n', at);
-    const std::string text = loud.err.substr(at, end - at);
-    std::smatch m;
-    EXPECT_TRUE(std::regex_match(text, m, line)) << "line: " << text;
-    if (!m.empty()) {
-      ++lines;
-      final = final || m[2].matched;
-    }
-    if (end == std::string::npos) break;
-    at = end + 1;
+  std::istringstream err(loud.err);
+  for (std::string text; std::getline(err, text);) {
+    int stage = 0, iterations = 0, budget = 0, used = 0;
+    double radius = 0.0, seconds = 0.0;
+    char head[16] = {};
+    const bool matched =
+        std::sscanf(text.c_str(), "knitsim: relax physical: stage %d%n", &stage, &used) == 1 &&
+        std::sscanf(text.c_str() + used, "%15[^r]radius %lf of d, %d/%d iterations,", head, &radius,
+                    &iterations, &budget) == 4 &&
+        text.find(", energy ") != std::string::npos && text.find(", gradient ") != std::string::npos &&
+        text.find(" (tolerance ") != std::string::npos && text.find("), stretch ") != std::string::npos &&
+        std::sscanf(text.c_str() + text.rfind(", ") + 2, "%lf s", &seconds) == 1 &&
+        text.size() >= 2 && text.compare(text.size() - 2, 2, " s") == 0;
+    EXPECT_TRUE(matched) << "line: " << text;
+    if (!matched) continue;
+    EXPECT_GT(stage, 0) << text;
+    EXPECT_GT(radius, 0.0) << text;
+    EXPECT_LE(iterations, budget) << text;
+    ++lines;
+    final = final || std::string(head).find("(final)") != std::string::npos;
   }
   EXPECT_GT(lines, 1) << loud.err;
   EXPECT_TRUE(final) << loud.err;
 }
 
 TEST(RelaxProgressCli, ATerminalGetsALineOnceTheRelaxationTakesASecond) {
-  // script(1) gives the command a pseudo-terminal; -v says how long the relaxation took.
+  // script(1) gives the command a pseudo-terminal; -v says how long the relaxation took. Seed's
+  // bare relax takes several seconds (minutes instrumented: the optimised build only).
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "seed's relaxation: in the optimised build only";
   const auto r = test::runCommand("script -qec \"" + exe() +
-                                  " analyze --pattern garter --relax=physical -v -o /dev/null\" /dev/null");
+                                  " analyze --pattern seed --relax -v -o /dev/null\" /dev/null");
   if (r.exitCode == 127 || r.out.find("relax physical") == std::string::npos)
     GTEST_SKIP() << "script(1) is not there to give a terminal: " << r.err;
   ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
-  const std::regex seconds(R"(, ([0-9.]+) s\r?\n)");
+  // The -v lines end in ", SECONDS s": the longest is how long the relaxation took.
   double longest = 0.0;
-  for (auto it = std::sregex_iterator(r.out.begin(), r.out.end(), seconds); it != std::sregex_iterator(); ++it)
-    longest = std::max(longest, std::stod((*it)[1]));
+  for (std::string::size_type at = r.out.find("knitsim: relax physical:"); at != std::string::npos;
+       at = r.out.find("knitsim: relax physical:", at + 1)) {
+    const auto end = r.out.find_first_of("\r\n", at);
+    const std::string text = r.out.substr(at, end - at);
+    double seconds = 0.0;
+    if (std::sscanf(text.c_str() + text.rfind(", ") + 2, "%lf s", &seconds) == 1)
+      longest = std::max(longest, seconds);
+  }
   if (longest > 1.5)
     EXPECT_NE(r.out.find("\rrelaxing (physical): stage "), std::string::npos) << r.out;
   else
