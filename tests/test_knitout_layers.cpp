@@ -160,32 +160,6 @@ int checkLegsThroughHeads(const Fabric& f, const knitout::StitchGraph& graph, co
   return checked;
 }
 
-// C² at every data parameter of every course, and for a closed course across the wrap: the curve
-// at u = 0 and at u = n agree to the second derivative.
-void checkC2(const Fabric& f, bool closed, const std::string& what) {
-  for (int i = 0; i < f.courses(); ++i) {
-    const NurbsCurve c = f.courseCurve(i);
-    const auto params = f.courseDataParameters(i);
-    for (size_t k = 1; k + 1 < params.size(); ++k) {
-      const auto l = c.derivatives(params[k], 2, KnotSide::Left);
-      const auto r = c.derivatives(params[k], 2, KnotSide::Right);
-      for (size_t order = 0; order <= 2; ++order)
-        ASSERT_LT((l[order] - r[order]).norm(), 1e-9 * (1.0 + r[order].norm()))
-            << what << ": course " << i << " derivative " << order << " jumps at u " << params[k];
-    }
-    const auto points = f.courseDataPoints(i);
-    for (size_t k = 0; k < params.size(); k += 5)
-      ASSERT_LT((c.point(params[k]) - points[k]).norm(), 1e-9) << what << ": course " << i;
-    if (!closed) continue;
-    EXPECT_EQ(f.coursePath(i).curve.drift(), Vec3::Zero()) << what << ": course " << i;
-    const auto a = c.derivatives(0.0, 2, KnotSide::Right);
-    const auto b = c.derivatives(static_cast<double>(f.wales()), 2, KnotSide::Left);
-    for (size_t order = 0; order <= 2; ++order)
-      EXPECT_LT((a[order] - b[order]).norm(), 1e-9 * (1.0 + a[order].norm()))
-          << what << ": course " << i << " does not close with C2 (derivative " << order << ")";
-  }
-}
-
 // The least distance between centrelines of different courses, and between the two layers of one
 // course (cells on different beds that are not neighbours along the yarn), as a lower bound:
 // cells are sampled coarsely, the pairs of cells that may come within `floor` are sampled finely,
@@ -274,7 +248,7 @@ TEST(KnitoutLayers, TubeRoundsAreClosedC2YarnsWithLegsThroughHeads) {
       for (const LayerLoop& l : c.loops) back += l.back ? 1 : 0;
       EXPECT_EQ(back, needles) << what;
     }
-    checkC2(f, true, what);
+    test::checkCoursesC2(f, what, true, 5);
     const int heads = checkLegsThroughHeads(f, graph, what);
     EXPECT_GE(heads, 2 * 2 * needles * (rounds - 1)) << what;
     // The technical face outside: the front layer in front, the back layer behind.
@@ -326,7 +300,7 @@ TEST(KnitoutLayers, InterlockLoopsPassThroughTheirParentsOnTheirBedsSide) {
     }
     EXPECT_EQ(back, 15);
   }
-  checkC2(f, false, "interlock");
+  test::checkCoursesC2(f, "interlock", false, 5);
   const int heads = checkLegsThroughHeads(f, graph, "interlock");
   EXPECT_GE(heads, 2 * 30 * (f.courses() - 2));
   // The faces: seen from +z the front-bed loops, from -z the back-bed loops.
@@ -372,7 +346,7 @@ TEST(KnitoutLayers, FullRibLoopsTakeHalfAColumnEachAndKeepTheirSides) {
         EXPECT_EQ(l.held, 0) << what;
       }
     }
-    checkC2(f, false, what);
+    test::checkCoursesC2(f, what, false, 5);
     EXPECT_GE(checkLegsThroughHeads(f, graph, what), 2 * 2 * needles * (courses - 1)) << what;
     const double gap = clearance(f, kClearanceFraction * f.loop().yarnDiameter);
     EXPECT_GE(gap, kClearanceFraction * f.loop().yarnDiameter)

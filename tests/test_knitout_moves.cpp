@@ -206,23 +206,6 @@ std::vector<Crossing> apartCrossings(const Stretch& a, const Stretch& b) {
   return out;
 }
 
-void checkC2(const Fabric& f, const std::string& what) {
-  for (int i = 0; i < f.courses(); ++i) {
-    const NurbsCurve c = f.courseCurve(i);
-    const auto params = f.courseDataParameters(i);
-    for (size_t k = 1; k + 1 < params.size(); ++k) {
-      const auto l = c.derivatives(params[k], 2, KnotSide::Left);
-      const auto r = c.derivatives(params[k], 2, KnotSide::Right);
-      for (size_t order = 0; order <= 2; ++order)
-        ASSERT_LT((l[order] - r[order]).norm(), 1e-9 * (1.0 + r[order].norm()))
-            << what << ": course " << i << " derivative " << order << " jumps at u " << params[k];
-    }
-    const auto points = f.courseDataPoints(i);
-    for (size_t k = 0; k < params.size(); k += 3)
-      ASSERT_LT((c.point(params[k]) - points[k]).norm(), 1e-9) << what << ": course " << i;
-  }
-}
-
 // The least distance between centrelines of different courses, and between parts of one course
 // more than half a cell apart along it, as a lower bound over cells up to 4 wales apart (a cable's
 // loop spans three): coarse samples pick the pairs that may come within `floor`, fine samples
@@ -367,7 +350,7 @@ void checkSwatch(const Fabric& f, const Swatch& s, const std::string& what) {
   checkLegsThroughHeads(f, what);
   for (const Cable& cb : s.cables) checkCable(f, cb, what);
   for (const Decrease& d : s.decreases) checkDecrease(f, d, what);
-  checkC2(f, what);
+  test::checkCoursesC2(f, what);
   const double d = f.loop().yarnDiameter;
   const double fraction = s.cables.empty() ? kClearanceFraction : kCableClearanceFraction;
   std::string where;
@@ -504,7 +487,7 @@ TEST(KnitoutMoves, LaceExampleIsDrawnWithItsHoles) {
     }
   EXPECT_GT(holes, 0);
   EXPECT_GT(stacks, 0);
-  checkC2(f, "gen-lace.k");
+  test::checkCoursesC2(f, "gen-lace.k");
   checkLegsThroughHeads(f, "gen-lace.k");
   std::string where;
   const double gap = clearance(f, kClearanceFraction * f.loop().yarnDiameter, &where);
