@@ -84,32 +84,35 @@ inline std::array<double, 2> headRange(const Fabric& f, int course, int slot, in
   return {first, last};
 }
 
-//! Every course's curve is C² at each of its data parameters (left and right derivatives agree to
-//! the second) and passes through every `stride`-th data point; with `closed` it also closes with
-//! C² across the wrap (u = 0 against u = wales) and carries no drift.
+//! Every yarn of every course is C² at each of its data parameters (left and right derivatives
+//! agree to the second) and passes through every `stride`-th data point; with `closed` it also
+//! closes with C² across the wrap (u = 0 against u = wales) and carries no drift.
 inline void checkCoursesC2(const Fabric& f, const std::string& what, bool closed = false,
                            std::size_t stride = 3) {
-  for (int i = 0; i < f.courses(); ++i) {
-    const NurbsCurve c = f.courseCurve(i);
-    const auto params = f.courseDataParameters(i);
-    for (std::size_t k = 1; k + 1 < params.size(); ++k) {
-      const auto l = c.derivatives(params[k], 2, KnotSide::Left);
-      const auto r = c.derivatives(params[k], 2, KnotSide::Right);
+  for (int i = 0; i < f.courses(); ++i)
+    for (int slot = 0; slot < f.courseYarnCount(i); ++slot) {
+      const NurbsCurve c = f.courseCurve(i, slot);
+      const auto params = f.courseDataParameters(i, slot);
+      for (std::size_t k = 1; k + 1 < params.size(); ++k) {
+        const auto l = c.derivatives(params[k], 2, KnotSide::Left);
+        const auto r = c.derivatives(params[k], 2, KnotSide::Right);
+        for (std::size_t order = 0; order <= 2; ++order)
+          ASSERT_LT((l[order] - r[order]).norm(), 1e-9 * (1.0 + r[order].norm()))
+              << what << ": course " << i << " yarn " << slot << " derivative " << order
+              << " jumps at u " << params[k];
+      }
+      const auto points = f.courseDataPoints(i, slot);
+      for (std::size_t k = 0; k < params.size(); k += stride)
+        ASSERT_LT((c.point(params[k]) - points[k]).norm(), 1e-9 * (1.0 + f.loop().loopWidth))
+            << what << ": course " << i << " yarn " << slot << " misses data point " << k;
+      if (!closed) continue;
+      EXPECT_EQ(f.coursePath(i, slot).curve.drift(), Vec3::Zero()) << what << ": course " << i;
+      const auto a = c.derivatives(0.0, 2, KnotSide::Right);
+      const auto b = c.derivatives(static_cast<double>(f.wales()), 2, KnotSide::Left);
       for (std::size_t order = 0; order <= 2; ++order)
-        ASSERT_LT((l[order] - r[order]).norm(), 1e-9 * (1.0 + r[order].norm()))
-            << what << ": course " << i << " derivative " << order << " jumps at u " << params[k];
+        EXPECT_LT((a[order] - b[order]).norm(), 1e-9 * (1.0 + a[order].norm()))
+            << what << ": course " << i << " does not close with C2 (derivative " << order << ")";
     }
-    const auto points = f.courseDataPoints(i);
-    for (std::size_t k = 0; k < params.size(); k += stride)
-      ASSERT_LT((c.point(params[k]) - points[k]).norm(), 1e-9) << what << ": course " << i;
-    if (!closed) continue;
-    EXPECT_EQ(f.coursePath(i).curve.drift(), Vec3::Zero()) << what << ": course " << i;
-    const auto a = c.derivatives(0.0, 2, KnotSide::Right);
-    const auto b = c.derivatives(static_cast<double>(f.wales()), 2, KnotSide::Left);
-    for (std::size_t order = 0; order <= 2; ++order)
-      EXPECT_LT((a[order] - b[order]).norm(), 1e-9 * (1.0 + a[order].norm()))
-          << what << ": course " << i << " does not close with C2 (derivative " << order << ")";
-  }
 }
 
 }  // namespace knitsim::test

@@ -119,31 +119,6 @@ int checkFloatsBehind(const Fabric& f, const std::string& what) {
   return checked;
 }
 
-// C² at every knot of every course curve: value, first and second derivatives agree left and right.
-void checkC2(const Fabric& f, const std::string& what) {
-  for (int i = 0; i < f.courses(); ++i) {
-    for (int slot = 0; slot < f.courseYarnCount(i); ++slot) {
-      const NurbsCurve c = f.courseCurve(i, slot);
-      const auto params = f.courseDataParameters(i, slot);
-      for (size_t k = 1; k + 1 < params.size(); ++k) {
-        const auto l = c.derivatives(params[k], 2, KnotSide::Left);
-        const auto r = c.derivatives(params[k], 2, KnotSide::Right);
-        for (int order = 0; order <= 2; ++order) {
-          const double scale = 1.0 + r[static_cast<size_t>(order)].norm();
-          ASSERT_LT((l[static_cast<size_t>(order)] - r[static_cast<size_t>(order)]).norm(), 1e-9 * scale)
-              << what << ": course " << i << " yarn " << slot << " derivative " << order
-              << " jumps at u " << params[k];
-        }
-      }
-      // And the curve meets its data points.
-      const auto points = f.courseDataPoints(i, slot);
-      for (size_t k = 0; k < params.size(); k += 7)
-        ASSERT_LT((c.point(params[k]) - points[k]).norm(), 1e-9 * f.loop().loopWidth)
-            << what << ": course " << i << " misses data point " << k;
-    }
-  }
-}
-
 FabricSpec patternSpec(const StitchChart& chart, int courses, int wales) {
   FabricSpec spec;
   spec.pattern = chart;
@@ -232,7 +207,7 @@ TEST(Pattern, BuiltinsKeepTheConventions) {
     const Fabric f(spec);
     const int heads = checkLoopConventions(f, name);
     EXPECT_GT(heads, 0) << name;
-    checkC2(f, name);
+    test::checkCoursesC2(f, name, false, 7);
     const int floats = checkFloatsBehind(f, name);
     if (name == "cross-miss") {
       EXPECT_GT(floats, 0) << "the cross-miss floats cross nothing?";
@@ -264,7 +239,7 @@ TEST(Pattern, RandomChartsKeepTheConventions) {
     const std::string what = "trial " + std::to_string(trial) + " " + describe(chart);
     const Fabric f(patternSpec(chart, 2 * rows + 3, 2 * cols + 3));
     checkLoopConventions(f, what);
-    checkC2(f, what);
+    test::checkCoursesC2(f, what, false, 7);
     checkFloatsBehind(f, what);
   }
 }
@@ -291,7 +266,7 @@ TEST(Pattern, ColorworkKnitsEachColourWithItsOwnYarn) {
       }
     }
   }
-  checkC2(f, "colourwork");
+  test::checkCoursesC2(f, "colourwork", false, 7);
   EXPECT_GT(checkFloatsBehind(f, "colourwork"), 0);
   checkLoopConventions(f, "colourwork");
 }
