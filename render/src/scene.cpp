@@ -75,6 +75,35 @@ void addLoopMeshes(Scene& scene, const Fabric& fabric, const SceneOptions& optio
   }
 }
 
+// The ring layout of a sweepAlongFrames mesh: u is constant over a ring's sides + 1 vertices
+// (the seam vertex repeats the first), and the two caps follow the last ring.
+struct RingLayout {
+  size_t stride = 1;  // vertices a ring
+  size_t sides = 1;   // distinct vertices a ring
+  size_t rings = 0;
+};
+
+RingLayout ringLayout(const TriangleMesh& m) {
+  RingLayout r;
+  while (r.stride < m.uvs.size() && m.uvs[r.stride].x() == m.uvs[0].x()) ++r.stride;
+  r.sides = r.stride > 1 ? r.stride - 1 : 1;
+  r.rings = m.positions.size() >= 2 * r.stride ? (m.positions.size() - 2 * r.stride) / r.stride : 0;
+  return r;
+}
+
+// The yarn's axis at each ring: the mean of the plies' ring centres (plies of one yarn share
+// their rings).
+std::vector<Vec3f> plyAxis(const std::vector<TriangleMesh>& plies, const RingLayout& r) {
+  std::vector<Vec3f> axis(r.rings, Vec3f::Zero());
+  for (const TriangleMesh& m : plies)
+    for (size_t k = 0; k < r.rings; ++k) {
+      Vec3f c = Vec3f::Zero();
+      for (size_t i = 0; i < r.sides; ++i) c += m.positions[k * r.stride + i];
+      axis[k] += c / static_cast<float>(r.sides * plies.size());
+    }
+  return axis;
+}
+
 // Plies of one yarn share their rings (same frames, same sides): the yarn's axis at ring k is the
 // mean of the plies' ring centres. A vertex facing that axis faces the other plies, in the crevice
 // where they press together; it is darkened by how squarely it faces it. The baked occlusion,
@@ -86,19 +115,9 @@ std::vector<float> plyCreviceOcclusion(const std::vector<TriangleMesh>& plies) {
   for (const TriangleMesh& m : plies) total += m.positions.size();
   out.assign(total, 0.0F);
   if (plies.size() < 2) return out;
-  const TriangleMesh& first = plies.front();
-  // Rings: u is constant over a ring's sides + 1 vertices; the caps follow the last ring.
-  size_t stride = 1;
-  while (stride < first.uvs.size() && first.uvs[stride].x() == first.uvs[0].x()) ++stride;
-  const size_t sides = stride - 1;
-  const size_t rings = (first.positions.size() - 2 * stride) / stride;
-  std::vector<Vec3f> axis(rings, Vec3f::Zero());
-  for (const TriangleMesh& m : plies)
-    for (size_t k = 0; k < rings; ++k) {
-      Vec3f c = Vec3f::Zero();
-      for (size_t i = 0; i < sides; ++i) c += m.positions[k * stride + i];
-      axis[k] += c / static_cast<float>(sides * plies.size());
-    }
+  const RingLayout layout = ringLayout(plies.front());
+  const auto [stride, sides, rings] = layout;
+  const std::vector<Vec3f> axis = plyAxis(plies, layout);
   size_t at = 0;
   for (const TriangleMesh& m : plies) {
     for (size_t k = 0; k < rings; ++k) {
@@ -120,10 +139,7 @@ std::vector<float> plyCreviceOcclusion(const std::vector<TriangleMesh>& plies) {
 // at the ends); zero on the caps, which keep the plain highlight.
 std::vector<Vec3f> alongTangents(const TriangleMesh& m) {
   std::vector<Vec3f> out(m.positions.size(), Vec3f::Zero());
-  size_t stride = 1;
-  while (stride < m.uvs.size() && m.uvs[stride].x() == m.uvs[0].x()) ++stride;
-  if (m.positions.size() < 2 * stride) return out;
-  const size_t rings = (m.positions.size() - 2 * stride) / stride;
+  const auto [stride, sides, rings] = ringLayout(m);
   if (rings < 2) return out;
   for (size_t k = 0; k < rings; ++k)
     for (size_t i = 0; i < stride; ++i) {
@@ -147,21 +163,12 @@ std::vector<float> plyYarnOcclusion(const Fabric& fabric, int course, int slot,
   constexpr size_t kDirections = 12;
   if (plies.empty()) return {};
   const TriangleMesh& first = plies.front();
-  size_t stride = 1;
-  while (stride < first.uvs.size() && first.uvs[stride].x() == first.uvs[0].x()) ++stride;
-  const size_t rings =
-      first.positions.size() >= 2 * stride ? (first.positions.size() - 2 * stride) / stride : 0;
-  const size_t sides = stride > 1 ? stride - 1 : 1;
+  const RingLayout layout = ringLayout(first);
+  const auto [stride, sides, rings] = layout;
   for (const TriangleMesh& m : plies)
     if (m.positions.size() != first.positions.size())
       throw NumericalError("the plies of one yarn should share their rings");
-  std::vector<Vec3f> axis(rings, Vec3f::Zero());
-  for (const TriangleMesh& m : plies)
-    for (size_t k = 0; k < rings; ++k) {
-      Vec3f c = Vec3f::Zero();
-      for (size_t i = 0; i < sides; ++i) c += m.positions[k * stride + i];
-      axis[k] += c / static_cast<float>(sides * plies.size());
-    }
+  const std::vector<Vec3f> axis = plyAxis(plies, layout);
   // Each ring's frame: the tangent and two directions across it.
   std::vector<Vec3f> tangent(rings), across(rings), across2(rings);
   for (size_t k = 0; k < rings; ++k) {
@@ -439,11 +446,8 @@ FibreGrooves fibreGrooves(const Fabric& fabric, double yarnDiameter) {
 
 std::vector<float> fibreGroovePhase(const TriangleMesh& m, const FibreGrooves& grooves) {
   std::vector<float> out(m.positions.size(), 0.0F);
-  size_t stride = 1;
-  while (stride < m.uvs.size() && m.uvs[stride].x() == m.uvs[0].x()) ++stride;
+  const auto [stride, sides, rings] = ringLayout(m);
   if (stride < 2 || m.positions.size() < 2 * stride) return out;
-  const size_t rings = (m.positions.size() - 2 * stride) / stride;
-  const size_t sides = stride - 1;
   double s = 0.0;
   Vec3 previous = Vec3::Zero();
   for (size_t k = 0; k < rings; ++k) {
