@@ -32,6 +32,7 @@
 #include "knitsim/stitch/knitout_moves.hpp"
 #include "crossings_check.hpp"
 #include "test_support.hpp"
+#include "temp_dir.hpp"
 
 namespace knitsim {
 namespace {
@@ -51,24 +52,9 @@ constexpr double kCableClearanceFraction = 0.1;
 
 const fs::path kData = fs::path(KNITSIM_SOURCE_DIR) / "tests" / "data" / "knitout";
 
-class TempDir {
+class TempDir : public test::TempDir {
  public:
-  TempDir()
-      : path_(fs::temp_directory_path() /
-              ("knitsim_moves_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++))) {
-    fs::create_directories(path_);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  [[nodiscard]] const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-  static inline int counter_ = 0;
+  TempDir() : test::TempDir("knitsim_moves") {}
 };
 
 // Loops in proportion (the programs' gauge alone gives W with the default H): -L 2.8 unless given.

@@ -27,30 +27,16 @@
 #include "manifold_check.hpp"
 #include "process.hpp"
 #include "test_support.hpp"
+#include "temp_dir.hpp"
 
 namespace knitsim {
 namespace {
 
 namespace fs = std::filesystem;
 
-class ScratchDir {
+class ScratchDir : public test::TempDir {
  public:
-  ScratchDir()
-      : path_(fs::temp_directory_path() /
-              ("knitsim_manifold_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++))) {
-    fs::create_directories(path_);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  [[nodiscard]] const fs::path& path() const { return path_; }
-
- private:
-  static inline int counter_ = 0;
-  fs::path path_;
+  ScratchDir() : test::TempDir("knitsim_manifold") {}
 };
 
 // One indexed mesh as a file holds it: positions, triangle corners, and per corner a uv.
