@@ -82,6 +82,23 @@ test::ProcessResult knitsim(const std::string& args) {
   return test::runCommand(std::string("'") + KNITSIM_EXE + "' " + args);
 }
 
+// One periodic cubic through the moved points, C2 at the joint between two loops.
+void checkPeriodicCubic(const Fabric& fabric, const std::string& what) {
+  const LoopCenterline& c = fabric.centerline();
+  EXPECT_EQ(c.curve.degree(), 3) << what;
+  for (size_t k = 0; k < kPathOrder.size(); ++k) {
+    const Vec3 expected = fabric.dataPoints()[idx(kPathOrder[k])];
+    EXPECT_LT((c.curve.point(c.dataParameters[k]) - expected).norm(), 1e-12) << what << " k " << k;
+  }
+  const auto left = c.curve.derivatives(1.0, 2, KnotSide::Left);
+  const auto right = c.curve.derivatives(1.0, 2, KnotSide::Right);
+  for (size_t order = 0; order < 3; ++order)
+    EXPECT_LT((left[order] - right[order]).norm(), 1e-9 * (1.0 + right[order].norm()))
+        << what << " derivative " << order;
+  const double w = fabric.loop().loopWidth;
+  EXPECT_LT((c.curve.point(1.0) - Vec3(w, 0.0, 0.0)).norm(), 1e-12) << what;
+}
+
 TEST(Relax, ClearsTheYarnAndKeepsSymmetryJointsAndCrossings) {
   std::mt19937 rng(test::testSeed(61));
   // Unoptimised (sanitizer) builds take two loops of the eight: each relaxation is ~50x slower.
@@ -125,17 +142,9 @@ TEST(Relax, ClearsTheYarnAndKeepsSymmetryJointsAndCrossings) {
 
     // Periodic and C2: the curve passes through the moved points, and the one-sided derivatives
     // agree at the joint between two loops.
-    const LoopCenterline& c = fabric.centerline();
-    for (size_t k = 0; k < kPathOrder.size(); ++k) {
-      const Vec3 expected = fabric.dataPoints()[idx(kPathOrder[k])];
-      EXPECT_LT((c.curve.point(c.dataParameters[k]) - expected).norm(), 1e-12) << p << " k " << k;
-    }
-    const auto left = c.curve.derivatives(1.0, 2, KnotSide::Left);
-    const auto right = c.curve.derivatives(1.0, 2, KnotSide::Right);
-    for (size_t order = 0; order < 3; ++order)
-      EXPECT_LT((left[order] - right[order]).norm(), 1e-9 * (1.0 + right[order].norm()))
-          << p << " derivative " << order;
-    EXPECT_LT((c.curve.point(1.0) - Vec3(p.loopWidth, 0.0, 0.0)).norm(), 1e-12) << p;
+    std::ostringstream what;
+    what << p;
+    checkPeriodicCubic(fabric, what.str());
   }
 }
 
@@ -281,23 +290,6 @@ int checkLegsInFrontOfTheHead(const Fabric& f, const std::string& what) {
     }
   }
   return checked;
-}
-
-// One periodic cubic through the moved points, C2 at the joint between two loops.
-void checkPeriodicCubic(const Fabric& fabric, const std::string& what) {
-  const LoopCenterline& c = fabric.centerline();
-  EXPECT_EQ(c.curve.degree(), 3) << what;
-  for (size_t k = 0; k < kPathOrder.size(); ++k) {
-    const Vec3 expected = fabric.dataPoints()[idx(kPathOrder[k])];
-    EXPECT_LT((c.curve.point(c.dataParameters[k]) - expected).norm(), 1e-12) << what << " k " << k;
-  }
-  const auto left = c.curve.derivatives(1.0, 2, KnotSide::Left);
-  const auto right = c.curve.derivatives(1.0, 2, KnotSide::Right);
-  for (size_t order = 0; order < 3; ++order)
-    EXPECT_LT((left[order] - right[order]).norm(), 1e-9 * (1.0 + right[order].norm()))
-        << what << " derivative " << order;
-  const double w = fabric.loop().loopWidth;
-  EXPECT_LT((c.curve.point(1.0) - Vec3(w, 0.0, 0.0)).norm(), 1e-12) << what;
 }
 
 // A bare --relax up to d/W 0.35 (it used to stop at 0.245): seeded loops of sensible shapes,
