@@ -21,13 +21,31 @@ void setMaxFloat(FabricSpec& spec, double v, const std::string& shown) {
   spec.maxFloat = static_cast<int>(v);
 }
 
-void setPatternName(FabricSpec& spec, const std::string& name) {
-  spec.pattern = builtinPattern(name);
-  spec.patternName = name;
+// A stitch source (a built-in name, a chart file, a knitout program) replaces the one before it
+// and what was read from it.
+void clearStitchSource(FabricSpec& spec) {
+  spec.patternName.clear();
   spec.chartFile.clear();
   spec.knitoutFile.clear();
   spec.twoLayer.reset();
   spec.loopMoves.reset();
+}
+
+void setPatternName(FabricSpec& spec, const std::string& name) {
+  spec.pattern = builtinPattern(name);
+  clearStitchSource(spec);
+  spec.patternName = name;
+}
+
+// A knitout program's body: its size is the fabric's unless given, and its gauge gives the needle
+// pitch W unless W is given.
+void takeKnitoutBody(FabricSpec& spec, const knitout::StitchGraph& graph, const std::string& file,
+                     int courses, int wales) {
+  spec.knitoutFile = file;
+  if (!spec.explicitKeys.contains("courses")) spec.courses = courses;
+  if (!spec.explicitKeys.contains("wales")) spec.wales = wales;
+  if (graph.headers().gauge && *graph.headers().gauge > 0 && !spec.explicitKeys.contains("loop_width"))
+    spec.loop.loopWidth = 25.4 / *graph.headers().gauge;
 }
 
 }  // namespace
@@ -37,35 +55,23 @@ bool setStitchKeyFromText(FabricSpec& spec, std::string_view key, const std::str
     setPatternName(spec, text);
   } else if (key == "chart") {
     spec.pattern = loadChartFile(text);
-    spec.patternName.clear();
+    clearStitchSource(spec);
     spec.chartFile = text;
-    spec.knitoutFile.clear();
-    spec.twoLayer.reset();
-    spec.loopMoves.reset();
   } else if (key == "knitout") {
-    // The body of a single-layer program as the pattern; its size is the fabric's unless given,
-    // and its gauge gives the needle pitch W unless W is given.
     const knitout::StitchGraph graph = knitout::loadKnitoutFile(text);
-    spec.twoLayer.reset();
-    spec.loopMoves.reset();
+    clearStitchSource(spec);
     if (graph.twoLayerLine() != 0) {
       // Two layers: the body's loops in yarn order (knitsim/stitch/knitout_layers.hpp) give the
       // geometry; the pattern is their chart, one cell a loop.
       auto body = std::make_shared<const TwoLayerBody>(knitout::twoLayerBody(graph, text));
       spec.pattern = twoLayerChart(*body);
       if (spec.colorworkFile.empty()) spec.colorwork.reset();
-      spec.patternName.clear();
-      spec.chartFile.clear();
-      spec.knitoutFile = text;
-      if (!spec.explicitKeys.contains("courses")) spec.courses = static_cast<int>(body->courses.size());
-      if (!spec.explicitKeys.contains("wales")) spec.wales = body->cellsPerCourse();
-      if (graph.headers().gauge && *graph.headers().gauge > 0 && !spec.explicitKeys.contains("loop_width"))
-        spec.loop.loopWidth = 25.4 / *graph.headers().gauge;
+      takeKnitoutBody(spec, graph, text, static_cast<int>(body->courses.size()), body->cellsPerCourse());
       spec.twoLayer = std::move(body);
       spec.explicitKeys.insert(std::string(key));
       return true;
     }
-    // The body is a whole fabric; its smallest repeat is what the geometry builds once.
+    // One layer: the body is a whole fabric; its smallest repeat is what the geometry builds once.
     const StitchChart body = knitout::knitoutStitchChart(graph, text);
     // Loops moved to other needles are drawn cell by cell: the repeat is the whole body.
     if (auto moves = knitout::loopMoves(graph, text)) {
@@ -82,13 +88,7 @@ bool setStitchKeyFromText(FabricSpec& spec, std::string_view key, const std::str
     } else if (spec.colorworkFile.empty()) {
       spec.colorwork.reset();
     }
-    spec.patternName.clear();
-    spec.chartFile.clear();
-    spec.knitoutFile = text;
-    if (!spec.explicitKeys.contains("courses")) spec.courses = body.rows();
-    if (!spec.explicitKeys.contains("wales")) spec.wales = body.columns();
-    if (graph.headers().gauge && *graph.headers().gauge > 0 && !spec.explicitKeys.contains("loop_width"))
-      spec.loop.loopWidth = 25.4 / *graph.headers().gauge;
+    takeKnitoutBody(spec, graph, text, body.rows(), body.columns());
   } else if (key == "colorwork") {
     spec.colorwork = loadColorChart(text);
     spec.colorworkFile = text;
