@@ -1,30 +1,27 @@
 #pragma once
 // A progress line on the terminal: "\rexporting  45%" on stderr, only when stderr is a terminal
 // and the job has already taken more than a second (short jobs and pipes stay quiet), and cleared
-// when the job ends. A ticker thread draws it, five times a second, so the line appears after a
-// second even while the library is inside one long step (a render's draw) and reports nothing.
-
-#include <unistd.h>
+// when the job ends. A ticker thread (terminal_ticker.hpp) draws it, five times a second, so the
+// line appears after a second even while the library is inside one long step (a render's draw)
+// and reports nothing.
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
-#include <mutex>
 #include <string>
-#include <thread>
 
 #include "knitsim/progress.hpp"
+#include "terminal_ticker.hpp"
 
 namespace knitsim::cli {
 
 class TerminalProgress {
  public:
   //! `label` is the verb shown, e.g. "exporting".
-  explicit TerminalProgress(std::string label) : label_(std::move(label)) {
-    if (isatty(STDERR_FILENO) == 1) ticker_ = std::thread([this] { tick(); });
-  }
+  explicit TerminalProgress(std::string label)
+      : label_(std::move(label)), start_(std::chrono::steady_clock::now()),
+        ticker_(std::chrono::milliseconds(200), [this] { tick(); }) {}
   TerminalProgress(const TerminalProgress&) = delete;
   TerminalProgress& operator=(const TerminalProgress&) = delete;
   ~TerminalProgress() { clear(); }
@@ -36,42 +33,31 @@ class TerminalProgress {
 
   //! Stops the ticker and erases the line, if one was drawn.
   void clear() {
-    if (!ticker_.joinable()) return;
-    {
-      const std::lock_guard lock(mutex_);
-      done_ = true;
-    }
-    wake_.notify_all();
-    ticker_.join();
+    ticker_.stop();
     if (drawn_) {
       std::fprintf(stderr, "\r%*s\r", static_cast<int>(label_.size()) + 5, "");
       std::fflush(stderr);
+      drawn_ = false;
     }
   }
 
  private:
   void tick() {
-    const auto start = std::chrono::steady_clock::now();
-    int shown = -1;
-    std::unique_lock lock(mutex_);
-    while (!wake_.wait_for(lock, std::chrono::milliseconds(200), [this] { return done_; })) {
-      if (std::chrono::steady_clock::now() - start < std::chrono::seconds(1)) continue;
-      const int percent = static_cast<int>(fraction_.load() * 100.0);
-      if (percent == shown) continue;
-      shown = percent;
-      drawn_ = true;
-      std::fprintf(stderr, "\r%s %3d%%", label_.c_str(), percent);
-      std::fflush(stderr);
-    }
+    if (std::chrono::steady_clock::now() - start_ < std::chrono::seconds(1)) return;
+    const int percent = static_cast<int>(fraction_.load() * 100.0);
+    if (percent == shown_) return;
+    shown_ = percent;
+    drawn_ = true;
+    std::fprintf(stderr, "\r%s %3d%%", label_.c_str(), percent);
+    std::fflush(stderr);
   }
 
   std::string label_;
+  std::chrono::steady_clock::time_point start_;
   std::atomic<double> fraction_{0.0};
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  bool done_ = false;
-  bool drawn_ = false;  // written by the ticker, read after joining it
-  std::thread ticker_;
+  int shown_ = -1;      // the ticker's
+  bool drawn_ = false;  // written by the ticker, read after stopping it
+  TerminalTicker ticker_;  // last: started once the rest is ready, stopped first
 };
 
 }  // namespace knitsim::cli

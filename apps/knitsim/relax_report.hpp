@@ -5,35 +5,26 @@
 // the solver with the energy, the gradient norm against its tolerance and the worst stretch, so a
 // long or failing relaxation shows how far it got. Pipes and short relaxations stay quiet.
 
-#include <unistd.h>
-
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
 #include <mutex>
 #include <optional>
-#include <string>
-#include <thread>
 
 #include "knitsim/mechanics/relax_progress.hpp"
+#include "terminal_ticker.hpp"
 
 namespace knitsim::cli {
 
 class RelaxReport {
  public:
   explicit RelaxReport(bool verbose)
-      : verbose_(verbose), scope_([this](const RelaxProgress& p) { update(p); }) {
-    if (isatty(STDERR_FILENO) == 1) ticker_ = std::thread([this] { tick(); });
-  }
+      : verbose_(verbose), ticker_(std::chrono::milliseconds(250), [this] { tick(); }),
+        scope_([this](const RelaxProgress& p) { update(p); }) {}
   RelaxReport(const RelaxReport&) = delete;
   RelaxReport& operator=(const RelaxReport&) = delete;
   ~RelaxReport() {
-    {
-      const std::lock_guard lock(mutex_);
-      done_ = true;
-    }
-    wake_.notify_all();
-    if (ticker_.joinable()) ticker_.join();
+    ticker_.stop();
+    const std::lock_guard lock(mutex_);
     erase();
   }
 
@@ -61,25 +52,21 @@ class RelaxReport {
   }
 
   void tick() {
-    std::unique_lock lock(mutex_);
-    while (!wake_.wait_for(lock, std::chrono::milliseconds(250), [this] { return done_; })) {
-      if (!latest_ || latest_->seconds < 1.0) continue;
-      const RelaxProgress& p = *latest_;
-      erase();
-      width_ = std::fprintf(stderr, "\rrelaxing (%s): stage %d%s, radius %.0f %% of d, %d iterations, %.0f s",
-                            p.method.c_str(), p.stage, p.finalStage ? " (final)" : "",
-                            100.0 * p.radiusFraction, p.iterations, p.seconds);
-      std::fflush(stderr);
-    }
+    const std::lock_guard lock(mutex_);
+    if (!latest_ || latest_->seconds < 1.0) return;
+    const RelaxProgress& p = *latest_;
+    erase();
+    width_ = std::fprintf(stderr, "\rrelaxing (%s): stage %d%s, radius %.0f %% of d, %d iterations, %.0f s",
+                          p.method.c_str(), p.stage, p.finalStage ? " (final)" : "",
+                          100.0 * p.radiusFraction, p.iterations, p.seconds);
+    std::fflush(stderr);
   }
 
   bool verbose_;
-  std::mutex mutex_;
-  std::condition_variable wake_;
+  std::mutex mutex_;  // latest_ and the terminal line, shared by the ticker and the relaxation
   std::optional<RelaxProgress> latest_;
-  bool done_ = false;
   int width_ = 0;  // of the terminal line drawn, 0 when none is
-  std::thread ticker_;
+  TerminalTicker ticker_;
   ScopedRelaxProgress scope_;  // last: opened once the rest is ready, closed first
 };
 
