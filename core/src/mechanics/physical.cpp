@@ -1,5 +1,4 @@
 #include "knitsim/mechanics/physical.hpp"
-#include "knitsim/mechanics/relax_progress.hpp"
 
 #include <LBFGS.h>
 
@@ -17,6 +16,7 @@
 
 #include "knitsim/errors.hpp"
 #include "knitsim/geometry/loop_length.hpp"
+#include "knitsim/mechanics/relax_progress.hpp"
 #include "knitsim/stitch/chart.hpp"
 
 namespace knitsim {
@@ -807,6 +807,9 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
                                  double yarnDiameter, std::optional<double> stitchLength,
                                  const PhysicalRelaxOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
+  const auto elapsed = [t0] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   loop.validate();
   if (!std::isfinite(yarnDiameter) || yarnDiameter <= 0.0)
     throw InvalidParameterError("yarn_diameter", "must be a finite length in mm greater than 0");
@@ -948,8 +951,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
                            .radiusFraction = floor / d, .iterations = iterations,
                            .maxIterations = options.maxIterations, .energy = f.bestEnergy,
                            .gradientNorm = r.gradientNorm, .gradientTolerance = accept,
-                           .maxStretch = worst,
-                           .seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+                           .maxStretch = worst, .seconds = elapsed()});
       if (!finalStage) break;
       if (options.acceptFeasible) consider(x, r.gradientNorm);
       // A bare --relax asks for yarns that clear: once a feasible state is in hand, four rounds
@@ -996,7 +998,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   report.courseSpacing = x[ci] * L;
   const auto crossingsAfter = energy.crossings(x);
   report.crossingCount = static_cast<int>(crossingsAfter.size());
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report.seconds = elapsed();
   const bool clear = finalStage && clearance >= d * (1.0 - options.clearanceMargin);
   const bool held = report.maxStretch < 5e-3;
   const bool same = RepeatEnergy::crossingsKept(crossingsBefore, crossingsAfter);
@@ -1024,7 +1026,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
     report.converged = feasibleGradient <= accept;
     report.accepted = report.converged ? RelaxAcceptance::Stationary : RelaxAcceptance::Feasible;
     report.paths = energy.paths(x, L);
-    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    report.seconds = elapsed();
     return report;
   }
   if (!(clear && held && same && small && holds)) {
