@@ -85,8 +85,9 @@ inline std::array<double, 2> headRange(const Fabric& f, int course, int slot, in
 }
 
 //! Every yarn of every course is C² at each of its data parameters (left and right derivatives
-//! agree to the second) and passes through every `stride`-th data point; with `closed` it also
-//! closes with C² across the wrap (u = 0 against u = wales) and carries no drift.
+//! agree to the second) and passes through every `stride`-th data point; with `closed` (the
+//! rounds of a tube) each course is one turn of a helix: its drift is one course spacing up, it
+//! turns with C² (u = 0 against u = wales) and the next round starts where it ends.
 inline void checkCoursesC2(const Fabric& f, const std::string& what, bool closed = false,
                            std::size_t stride = 3) {
   for (int i = 0; i < f.courses(); ++i)
@@ -106,12 +107,21 @@ inline void checkCoursesC2(const Fabric& f, const std::string& what, bool closed
         ASSERT_LT((c.point(params[k]) - points[k]).norm(), 1e-9 * (1.0 + f.loop().loopWidth))
             << what << ": course " << i << " yarn " << slot << " misses data point " << k;
       if (!closed) continue;
-      EXPECT_EQ(f.coursePath(i, slot).curve.drift(), Vec3::Zero()) << what << ": course " << i;
+      // A round of a tube is one turn of a helix: it ends one course spacing above its start,
+      // going on as it began (C2 across the turn), and the next round starts there.
+      const Vec3 climb(0.0, f.loop().courseSpacing, 0.0);
+      EXPECT_LT((f.coursePath(i, slot).curve.drift() - climb).norm(), 1e-12) << what << ": course " << i;
       const auto a = c.derivatives(0.0, 2, KnotSide::Right);
       const auto b = c.derivatives(static_cast<double>(f.wales()), 2, KnotSide::Left);
-      for (std::size_t order = 0; order <= 2; ++order)
+      EXPECT_LT((a[0] + climb - b[0]).norm(), 1e-9 * (1.0 + a[0].norm()))
+          << what << ": course " << i << " does not end one course above its start";
+      for (std::size_t order = 1; order <= 2; ++order)
         EXPECT_LT((a[order] - b[order]).norm(), 1e-9 * (1.0 + a[order].norm()))
-            << what << ": course " << i << " does not close with C2 (derivative " << order << ")";
+            << what << ": course " << i << " does not turn with C2 (derivative " << order << ")";
+      if (i + 1 < f.courses()) {
+        EXPECT_LT((f.courseCurve(i + 1, slot).point(0.0) - b[0]).norm(), 1e-9 * (1.0 + b[0].norm()))
+            << what << ": round " << i + 1 << " does not start where round " << i << " ends";
+      }
     }
 }
 

@@ -2,7 +2,8 @@
 // small generator and the interlock example program, checked by invariants of their geometry:
 // - every loop's legs cross its parent's head, in front of it (+z) for a front-bed loop and
 //   behind it for a back-bed loop (a knit seen from -z), in the xy projection;
-// - each round of a tube is one closed yarn, C² all round, its wrap included;
+// - each round of a tube is one turn of the yarn's helix, C² across the turn, ending where the
+//   next round starts;
 // - yarns of different courses, and the two layers of one round, keep a clearance of at least
 //   kClearanceFraction·d between centrelines (the single-layer jersey of the paper's Table I keeps
 //   0.9·d at the default loop);
@@ -197,9 +198,11 @@ double clearance(const Fabric& f, double floor) {
         for (int b = j == i ? a + 2 : 0; b < n; ++b) {
           if (j == i) {
             // One course: its two layers only, away from the turns between them.
-            if (n - (b - a) <= 1) continue;
+            if (!body.courses[static_cast<size_t>(i)].closed && n - (b - a) <= 1) continue;
             if (loopsI[static_cast<size_t>(a)].back == loopsI[static_cast<size_t>(b)].back) continue;
           }
+          // A tube's yarn runs on from the last loop of a round into the first of the next.
+          if (j == i + 1 && a == n - 1 && b == 0 && body.courses[static_cast<size_t>(i)].closed) continue;
           const double d = least(coarse[static_cast<size_t>(i)][static_cast<size_t>(a)],
                                  coarse[static_cast<size_t>(j)][static_cast<size_t>(b)]);
           if (d - 2.0 * coarseStep >= std::min(best, floor)) continue;
@@ -213,7 +216,7 @@ double clearance(const Fabric& f, double floor) {
   return best;
 }
 
-TEST(KnitoutLayers, TubeRoundsAreClosedC2YarnsWithLegsThroughHeads) {
+TEST(KnitoutLayers, TubeRoundsAreHelixTurnsC2WithLegsThroughHeads) {
   std::mt19937 rng(testSeed(31));
   TempDir dir;
   const int trials = kOptimizedBuild ? 6 : 2;

@@ -71,9 +71,10 @@ std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& bod
     std::vector<CellPlace> places;
     places.reserve(idx(n));
     for (const LayerLoop& l : course.loops) places.push_back(placeOf(l, w));
-    // One period is the whole course: a round of a tube closes on itself (drift zero), an open
-    // course ends where its copy one period on would begin.
-    const Vec3 drift = course.closed ? Vec3::Zero()
+    // One period is the whole course. A round of a tube is one turn of the yarn's helix: it ends
+    // one course spacing above where it began, where the next round goes on (drift (0, C, 0)). An
+    // open course ends where its copy one period on would begin.
+    const Vec3 drift = course.closed ? Vec3(0.0, loop.courseSpacing, 0.0)
                                      : Vec3(places.back().end() - places.front().start(), 0.0, 0.0);
 
     // Built in a draft first: the curve comes last, from the points.
@@ -128,7 +129,10 @@ std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& bod
       std::array<double, kCellDataPoints + 1> cum{};
       for (int q = 0; q < kCellDataPoints; ++q) {
         const size_t a = idx(k) * kCellDataPoints + idx(q);
-        const Vec3 next = a + 1 < path.dataPoints.size() ? path.dataPoints[a + 1] : path.dataPoints[0] + drift;
+        // Chords before the helix's climb (added below): a round's last point closes on its first.
+        const Vec3 next = a + 1 < path.dataPoints.size() ? path.dataPoints[a + 1]
+                          : course.closed                ? path.dataPoints[0]
+                                                         : path.dataPoints[0] + drift;
         const double chord = (next - path.dataPoints[a]).norm();
         if (!(chord > 0.0))
           throw InvalidParameterError("knitout", "course " + std::to_string(i) + ", loop " +
@@ -140,6 +144,11 @@ std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& bod
         path.parameters[idx(k) * kCellDataPoints + idx(q)] =
             (static_cast<double>(k) + cum[idx(q)] / cum.back()) / static_cast<double>(n);
     }
+    // The helix climbs evenly along the yarn: each point rises by its share of the round, so a
+    // loop and the loop pulled through it a round later rise alike and keep their interlacing.
+    if (course.closed)
+      for (size_t a = 0; a < path.dataPoints.size(); ++a)
+        path.dataPoints[a].y() += path.parameters[a] * drift.y();
     PeriodicInterpolation fit = interpolatePeriodic(path.dataPoints, drift, path.parameters, 3);
     rows.emplace_back();
     rows.back().push_back(CoursePath{0, 0, std::move(path.cells), std::move(path.dataPoints),

@@ -12,8 +12,8 @@
 //   share: at the edges of a tube that point is the column's outer edge, and the yarn turns there
 //   from one layer to the other.
 // Each course is then ONE periodic cubic curve through its cells' points, as in coursePaths: with
-// drift zero for a round of a tube (a closed yarn, C² all round), and with the course's own span
-// otherwise. docs/knitout.md ("Two-layer fabrics") says what is approximate.
+// drift (0, C, 0) for a round of a tube (one turn of the yarn's helix, C² on into the next
+// round), and with the course's own span otherwise. docs/knitout.md ("Two-layer fabrics") says what is approximate.
 
 #include <string>
 #include <vector>
