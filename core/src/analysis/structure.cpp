@@ -134,13 +134,34 @@ Clearance patternClearance(const Fabric& fabric) {
   const auto slotsOf = [&](long course) {
     return static_cast<int>(fabric.repeatCourse(static_cast<int>(wrap(course, rows))).size());
   };
+  // Every cell of the repeat is sampled once: any other course and wale is one of them moved by
+  // whole repeats (the course spacing up, the curve's drift across), as the curve extends itself.
+  // Sampling each neighbour afresh cost a whole-body repeat (a knitout lace) nearly a minute.
+  int slotCount = 0;
+  for (long r = 0; r < rows; ++r) slotCount = std::max(slotCount, slotsOf(r));
+  std::vector<Piece> sampled(idx(rows * slotCount * columns));
+  const auto cellIndex = [&](long course, int slot, long wale) {
+    return idx((course * slotCount + slot) * columns + wale);
+  };
+  for (long r = 0; r < rows; ++r)
+    for (int sl = 0; sl < slotsOf(r); ++sl)
+      for (long c = 0; c < columns; ++c) {
+        Piece& p = sampled[cellIndex(r, sl, c)];
+        p = Piece{r, sl, c, {}, {}};
+        p.points.reserve(kSamples + 1);
+        for (int k = 0; k <= kSamples; ++k) {
+          p.points.push_back(pointOf(r, sl, static_cast<double>(c) + static_cast<double>(k) / kSamples));
+          p.box.add(p.points.back());
+        }
+      }
   const auto piece = [&](long course, int slot, long wale) {
-    Piece p{course, slot, wale, {}, {}};
-    p.points.reserve(kSamples + 1);
-    for (int k = 0; k <= kSamples; ++k) {
-      p.points.push_back(pointOf(course, slot, static_cast<double>(wale) + static_cast<double>(k) / kSamples));
-      p.box.add(p.points.back());
-    }
+    const long r = wrap(course, rows), c = wrap(wale, columns);
+    const Piece& base = sampled[cellIndex(r, slot, c)];
+    const Vec3 shift = Vec3(0.0, static_cast<double>(course - r) * loop.courseSpacing, 0.0) +
+                       static_cast<double>((wale - c) / columns) *
+                           fabric.repeatCourse(static_cast<int>(r))[idx(slot)].curve.drift();
+    Piece p{course, slot, wale, base.points, {base.box.lo + shift, base.box.hi + shift}};
+    for (Vec3& q : p.points) q += shift;
     return p;
   };
   // Courses within reach: the tallest loop (held by tucks and misses) spans H + 4C.
@@ -171,6 +192,7 @@ Clearance patternClearance(const Fabric& fabric) {
               if (a.box.distance(b.box) >= best.distance) continue;
               for (int i = 0; i <= kSamples; ++i) {
                 const double ua = static_cast<double>(c) + static_cast<double>(i) / kSamples;
+                if (b.box.distance(Box{a.points[idx(i)], a.points[idx(i)]}) >= best.distance) continue;
                 for (int j = 0; j <= kSamples; ++j) {
                   const double ub = static_cast<double>(e) + static_cast<double>(j) / kSamples;
                   if (sameYarn && ub - ua < 0.5) continue;
