@@ -27,6 +27,7 @@ add_library(knitsim_core
   src/geometry/loop_length.cpp
   src/geometry/clearance.cpp
   src/mechanics/relax.cpp
+  src/mechanics/free_boundary.cpp
   src/mechanics/physical.cpp
   src/mechanics/relax_progress.cpp
   src/fabric.cpp

@@ -82,6 +82,11 @@ add_executable(knitsim_mechanics_pattern_tests test_mechanics_patterns.cpp)
 target_link_libraries(knitsim_mechanics_pattern_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
 gtest_discover_tests(knitsim_mechanics_pattern_tests DISCOVERY_TIMEOUT 60)
 
+# --boundary free: the free fabric's energy (gradient, the tiled start at rest, threads).
+add_executable(knitsim_free_boundary_tests test_free_boundary.cpp)
+target_link_libraries(knitsim_free_boundary_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+gtest_discover_tests(knitsim_free_boundary_tests DISCOVERY_TIMEOUT 60)
+
 # Mesh export: golden bytes, assimp read-back, the glTF-Validator (node, tools/gltf-validator) and
 # the export command; writing files (test_io.cpp): symlinks, FIFOs, devices, full disks, signals.
 find_package(assimp REQUIRED)

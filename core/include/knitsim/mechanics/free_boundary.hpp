@@ -1,0 +1,183 @@
+#pragma once
+// Physical relaxation with free edges (`--relax=physical --boundary free`): the whole m × n fabric
+// relaxed as elastic rods, with nothing round it, so that its edges find their own shape (a
+// jersey's curl).
+//
+// The start is the periodic relaxation of the repeat (relaxPhysical), tiled to m × n: the interior
+// starts in equilibrium and only the edges have forces to give way to. Every course's yarn is an
+// open, unclamped cubic B-spline across the fabric whose control points and knots are the tiled
+// periodic curve's (16·n + 3 control points a course), so the start is that curve exactly; its
+// ends are free (no end force, no end moment). The energy is the periodic one less the
+// periodicity:
+//   E = EI ∫ κ² ds                                  bending, every course's yarn
+//     + Σ barrier(|X_i - X_j| ; floor, activation)  contact, sampled points of different yarns
+//                                                   or of far parts of one yarn (a spatial grid)
+//     + Σ_cells λ_c g_c + μ/2 g_c²                  length, g_c = (ℓ_c - L_c) / L_c, augmented
+//                                                   Lagrangian, the multipliers started at the
+//                                                   tiled start's yarn tension (least squares)
+//     + Σ λ_s g_s + μ/2 g_s²                         selvedges, g_s = (|S_i - S_{i+1}| - s_i) / s_i
+//     + μ/2 Σ w ((|C'(u)| - |C'_0(u)|) / |C'_0(u)|)²   the yarn's speed along its parameter
+// The selvedge: knitted flat, the yarn of course i turns at the end where course i finished into
+// course i + 1 (course 0 ends on the right, course 1 on the left, ...). That turn is modelled as
+// an inextensible rope between the two course ends at that side (rest length their distance in
+// the tiled start, no bending of its own), held by the same augmented Lagrangian as a cell and
+// started at the tension of the cells it joins, so that it carries the yarn's tension round the
+// selvedge. The speed term is zero at the start (and so leaves the tiled equilibrium alone); it
+// keeps a free end from folding its control points into a cusp, where κ²|C'| blows up and the
+// line searches fail at once. The crossing-side term of the periodic
+// relaxation is left out: it is zero at any state whose legs lie on their side of their heads
+// and clear of them, as the converged repeat's do, and the contact barrier (with the step guard
+// below) keeps the yarns from passing through each other from there.
+//
+// Nothing is held: the rigid motions of the free fabric cost nothing and LBFGS, whose steps are
+// combinations of gradients (which have no net force or torque), leaves them alone. A trial step
+// that moves any control point further than 0.3 of the contact floor from the last accepted point
+// is refused, so no step jumps one yarn across another.
+//
+// Stopping rule: the root-mean-square gradient per variable, RMS(∇E), at most
+// gradientTolerance · (1 + b), with b the start's bending energy per knit cell (EI/L), i.e. the
+// mean force on a control point small against the bending force of a loop; and every cell within
+// maxStretch of its length. A run that does not get there throws NumericalError with the RMS
+// gradient, stretch and clearance it reached.
+//
+// Status: the energy, its gradient and the tiled start are tested (tests/test_free_boundary.cpp),
+// but the free fabric does not hold together: on a 4 × 4 jersey the bending energy falls from
+// 1380 to under 10 EI/L within 2000 iterations while the fabric's width grows from 1 to over 3
+// stitch lengths and the contact energy goes to zero: the fabric comes apart (the loops at the
+// top course, which no bind-off holds, and at the free yarn ends, which no cast-on holds, pull
+// out; whether some yarn also slips through another between samples is not checked yet). relaxFree then
+// throws (no stationary point within its iterations); Fabric still refuses --boundary free. A
+// bind-off and cast-on model (or a held top course) comes first.
+//
+// The curl, measured on the relaxed data points (mm), with z_col(j) the mean z of wale j's
+// points over all courses and z_row(i) the mean z of course i's points, and z_mid the mean of the
+// central half of the fabric (both ways):
+//   side  = (z_col(0) + z_col(n-1)) / 2 - z_mid     < 0: the side edges roll to the back (-z)
+//   top   = z_row(m-1) - z_mid, bottom = z_row(0) - z_mid   > 0: they roll to the face (+z)
+// and the curvature of the z_col (z_row) profile at the edges, the second difference of its
+// three outermost values over the wale width (course spacing) squared, averaged over both sides:
+// its sign says which way the edge bends.
+
+#include <Eigen/Core>
+#include <memory>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <vector>
+
+#include "knitsim/geometry/loop_model.hpp"
+#include "knitsim/geometry/stitch_geometry.hpp"
+#include "knitsim/mechanics/physical.hpp"
+#include "knitsim/stitch/stitch_pattern.hpp"
+
+namespace knitsim {
+
+struct FreeRelaxOptions {
+  PhysicalRelaxOptions repeat;    //!< for the periodic relaxation of the repeat (the start)
+  int samplesPerSpan = 4;         //!< Gauss-Legendre points per knot span
+  double clearanceMargin = 1e-3;  //!< the clearance reached is at least d·(1 - margin)
+  double activation = 0.04;       //!< contact acts from d·(1 + activation) inwards
+  double maxStretch = 2e-3;       //!< every cell's relative length error at most this
+  //! Converged: RMS gradient per variable at most this times 1 + the start's bending energy
+  //! per knit cell.
+  double gradientTolerance = 1e-4;
+  int maxIterations = 20000;      //!< LBFGS iterations over every round
+  int threads = 2;                //!< worker threads of an energy evaluation (1 or 2)
+};
+
+//! How the edges of a relaxed free fabric lie (mm; see the header comment).
+struct FreeCurl {
+  double side = 0.0;    //!< mean z of the two side wales less the centre's: < 0 towards -z
+  double top = 0.0;     //!< mean z of the top course less the centre's
+  double bottom = 0.0;  //!< mean z of the bottom course less the centre's
+  double sideCurvature = 0.0;    //!< 1/mm, of the wale profile at the side edges (< 0: to -z)
+  double topCurvature = 0.0;     //!< 1/mm, of the course profile at the top edge (> 0: to +z)
+  double bottomCurvature = 0.0;  //!< 1/mm, at the bottom edge
+};
+
+//! What relaxFree did. Energies in units of EI/L; lengths in mm.
+struct FreeRelaxation {
+  PhysicalRelaxation repeat;  //!< the periodic relaxation that gave the start
+  //! [course][slot], m courses: each yarn's path in course coordinates (course i's sinker line at
+  //! y = 0, i·C below), its data points the relaxed curve's; its curve the periodic interpolation
+  //! of those points with the course's own span as drift (so the ends meet the next period's
+  //! start: exact at the data points, the curve between the end points approximate).
+  std::vector<std::vector<CoursePath>> paths;
+  int courses = 0, wales = 0;
+  double courseSpacing = 0.0;  //!< C of the tiled start (the repeat's), mm
+  double loopWidth = 0.0;      //!< W of the tiled start, mm
+  double bendingEnergy = 0.0, contactEnergy = 0.0, lengthEnergy = 0.0, selvedgeEnergy = 0.0;
+  double gradientRms = 0.0;        //!< RMS gradient per variable at the end (normalised)
+  double gradientRmsBefore = 0.0;  //!< of the tiled start
+  double gradientTolerance = 0.0;  //!< the RMS gradient a converged state is below
+  int variables = 0;
+  int iterations = 0;
+  int rounds = 0;                  //!< augmented-Lagrangian rounds
+  double seconds = 0.0;            //!< wall time, the periodic relaxation included
+  bool converged = false;
+  double clearance = 0.0;          //!< smallest centreline distance reached (refined), mm
+  double maxStretch = 0.0;         //!< largest |ℓ_c - L_c| / L_c
+  double yarnDiameter = 0.0, stitchLength = 0.0;
+  FreeCurl curl;
+};
+
+//! Relaxes `pattern` (its repeat, built with `loop` and yarns of diameter `yarnDiameter`, each knit
+//! or purl cell holding `stitchLength`, as relaxPhysical) as a free fabric of `courses` × `wales`.
+//! Throws what relaxPhysical throws, InvalidParameterError("courses"/"wales") for a fabric of
+//! fewer than 2 × 2 or more than kMaxFreeLoops loops, and NumericalError with the RMS gradient,
+//! stretch and clearance reached when the free fabric does not converge.
+[[nodiscard]] FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loop,
+                                       double yarnDiameter, std::optional<double> stitchLength,
+                                       int courses, int wales, const FreeRelaxOptions& options = {});
+
+namespace mechanics {
+
+//! The free fabric's energy (the header comment's E) at the tiled start of a relaxed repeat,
+//! exposed for the tests. Variables (normalised by the stitch length L): the control points of
+//! every course's open yarn (x, y, z each), yarn by yarn, course by course, controlsPerYarn() a
+//! yarn. The contact stiffness, the multipliers and the selvedge ropes' tension are those that
+//! hold the repeat in equilibrium (fitted on it), the penalty the solver's first.
+class FreeFabricEnergy {
+ public:
+  FreeFabricEnergy(const StitchPattern& pattern, const LoopParameters& loop, double yarnDiameter,
+                   const PhysicalRelaxation& repeat, int courses, int wales, int samplesPerSpan = 4,
+                   double clearanceMargin = 1e-3, double activation = 0.04, int threads = 2);
+  ~FreeFabricEnergy();
+  FreeFabricEnergy(const FreeFabricEnergy&) = delete;
+  FreeFabricEnergy& operator=(const FreeFabricEnergy&) = delete;
+
+  [[nodiscard]] Eigen::VectorXd startVariables() const;
+  [[nodiscard]] int variables() const noexcept;
+  [[nodiscard]] int yarnCount() const noexcept;
+  [[nodiscard]] int controlsPerYarn() const noexcept;
+  //! The start's bending energy per cell (EI/L).
+  [[nodiscard]] double bendingPerCell() const noexcept;
+  //! Worker threads of evaluate (1 or 2): the result does not depend on them.
+  void setThreads(int threads);
+  //! E and its gradient into g (resized); +infinity when a contact pair is at or inside the floor.
+  double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& g);
+  //! Relative length error of every cell, yarn by yarn.
+  [[nodiscard]] Eigen::VectorXd stretch(const Eigen::VectorXd& x);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+  friend FreeRelaxation knitsim::relaxFree(const StitchPattern&, const LoopParameters&, double,
+                                           std::optional<double>, int, int, const FreeRelaxOptions&);
+};
+
+}  // namespace mechanics
+
+//! The largest free fabric relaxFree takes (m · n): its cost grows with the loops.
+inline constexpr long kMaxFreeLoops = 4096;
+
+//! The curl of relaxed course paths ([course][slot], course coordinates, courses `spacing` apart;
+//! wales `width` apart), as FreeCurl defines it.
+[[nodiscard]] FreeCurl measureCurl(const std::vector<std::vector<CoursePath>>& paths, double spacing,
+                                   double width);
+
+//! {"method": "physical", "boundary": "free", "courses", "wales", "bending_energy", ...,
+//! "gradient_rms", "gradient_tolerance", "stopping_rule", "curl": {...}, "repeat": {the periodic
+//! relaxation's fields}}.
+[[nodiscard]] nlohmann::json freeRelaxationToJson(const FreeRelaxation& report);
+
+}  // namespace knitsim

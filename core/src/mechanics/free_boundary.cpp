@@ -1,0 +1,987 @@
+#include "knitsim/mechanics/free_boundary.hpp"
+
+#include <LBFGS.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+#include <thread>
+
+#include "knitsim/errors.hpp"
+#include "knitsim/geometry/interpolation.hpp"
+#include "knitsim/geometry/loop_length.hpp"
+#include "knitsim/mechanics/relax_progress.hpp"
+
+namespace knitsim {
+
+namespace {
+
+using VecX = Eigen::VectorXd;
+using V3 = Eigen::Vector3d;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+size_t idx(long i) { return static_cast<size_t>(i); }
+
+// Gauss-Legendre nodes and weights on [0, 1]: Newton on P_n from Chebyshev-like guesses.
+void gaussNodes(int n, std::vector<double>& x, std::vector<double>& w) {
+  x.assign(idx(n), 0.0);
+  w.assign(idx(n), 0.0);
+  for (int i = 0; i < n; ++i) {
+    double z = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5));
+    double slope = 1.0;
+    for (int it = 0; it < 100; ++it) {
+      double pn = 1.0, pm = 0.0;  // P_k, P_{k-1}
+      for (int k = 1; k <= n; ++k) {
+        const double next = ((2.0 * k - 1.0) * z * pn - (k - 1.0) * pm) / k;
+        pm = pn;
+        pn = next;
+      }
+      slope = n * (z * pn - pm) / (z * z - 1.0);
+      const double step = pn / slope;
+      z -= step;
+      if (std::abs(step) < 1e-15) break;
+    }
+    x[idx(i)] = 0.5 * (1.0 - z);
+    w[idx(i)] = 1.0 / ((1.0 - z * z) * slope * slope);
+  }
+}
+
+// The four cubic B-spline functions non-zero on span s (U(s) <= u < U(s+1)), those of control
+// points s-3 .. s, and their first two derivatives, by the recursion on the degree:
+// N_{i,d} = (u - U_i)/(U_{i+d} - U_i) N_{i,d-1} + (U_{i+d+1} - u)/(U_{i+d+1} - U_{i+1}) N_{i+1,d-1}
+// and D^k N_{i,d} = d (D^{k-1} N_{i,d-1}/(U_{i+d} - U_i) - D^{k-1} N_{i+1,d-1}/(U_{i+d+1} - U_{i+1})).
+template <class Knot>
+void splineBasis(const Knot& U, long s, double u, std::array<std::array<double, 4>, 3>& out) {
+  // table[k][d][r]: the k-th derivative of N_{s-d+r, d}, r = 0..d.
+  double table[3][4][4] = {};
+  table[0][0][0] = 1.0;
+  for (int d = 1; d <= 3; ++d)
+    for (int r = 0; r <= d; ++r) {
+      const long i = s - d + r;
+      const double a = U(i + d) - U(i), b = U(i + d + 1) - U(i + 1);
+      double v = 0.0;
+      if (r > 0 && a > 0.0) v += (u - U(i)) / a * table[0][d - 1][r - 1];
+      if (r < d && b > 0.0) v += (U(i + d + 1) - u) / b * table[0][d - 1][r];
+      table[0][d][r] = v;
+      for (int k = 1; k <= 2; ++k) {
+        double dv = 0.0;
+        if (r > 0 && a > 0.0) dv += table[k - 1][d - 1][r - 1] / a;
+        if (r < d && b > 0.0) dv -= table[k - 1][d - 1][r] / b;
+        table[k][d][r] = d * dv;
+      }
+    }
+  for (int k = 0; k < 3; ++k)
+    for (int r = 0; r < 4; ++r) out[idx(k)][idx(r)] = table[k][3][r];
+}
+
+// Runs f(0) and f(1), on two threads when asked: the work is split in two fixed halves whatever
+// the thread count, so the sums (reduced in chunk order) do not depend on it.
+template <class F>
+void twoChunks(int threads, const F& f) {
+  if (threads >= 2) {
+    std::thread other([&] { f(1); });
+    f(0);
+    other.join();
+  } else {
+    f(0);
+    f(1);
+  }
+}
+
+// The free fabric's energy over the control points of every course's open yarn (in units of L).
+class FreeEnergy {
+ public:
+  struct Yarn {
+    int course = 0, slot = 0, offset = 0, controls = 0, first = 0, count = 0, firstCell = 0, cells = 0;
+    std::vector<double> knots;  // knots[k + 3] = U(k), k = -3 .. spans + 3
+  };
+  struct Sample {
+    int yarn = 0, cell = 0, base = 0;  // base: the variable index of its first control point
+    std::array<double, 4> b0{}, b1{}, b2{};
+    double weight = 0.0, u = 0.0, arc = 0.0;
+    double speed = 0.0;  // |C'(u)| at the start
+  };
+  struct Tie {
+    int a = 0, b = 0;  // variable indices of the two end control points' ... see endPoint
+    int yarnA = 0, yarnB = 0;
+    bool endA = true, endB = true;  // true: the yarn's end (u max), false: its start
+    double rest = 0.0;
+    double multiplier = 0.0;
+  };
+  struct Terms {
+    double bending = 0.0, contact = 0.0, length = 0.0, selvedge = 0.0;
+  };
+
+  std::vector<Yarn> yarns;
+  std::vector<Sample> samples;
+  std::vector<Tie> ties;
+  VecX targets;  // per cell
+  double selfExclusion = 0.0;
+  int threads = 1;
+  int variables = 0;
+
+  // Parameters of the current objective.
+  double floor = 0.0, activation = 0.0, stiffness = 0.0, penalty = 0.0, speedStiffness = 0.0;
+  VecX multipliers;
+
+  void positions(const VecX& x) {
+    P_.resize(samples.size());
+    A_.resize(samples.size());
+    B_.resize(samples.size());
+    const size_t half = samples.size() / 2;
+    twoChunks(threads, [&](int c) {
+      const size_t lo = c == 0 ? 0 : half, hi = c == 0 ? half : samples.size();
+      for (size_t i = lo; i < hi; ++i) {
+        const Sample& s = samples[i];
+        V3 p = V3::Zero(), a = V3::Zero(), b = V3::Zero();
+        for (int k = 0; k < 4; ++k) {
+          const auto q = x.segment<3>(s.base + 3 * k);
+          p += s.b0[idx(k)] * q, a += s.b1[idx(k)] * q, b += s.b2[idx(k)] * q;
+        }
+        P_[i] = p, A_[i] = a, B_[i] = b;
+      }
+    });
+  }
+
+  // The course end of a yarn: the curve at its first (start) or last (end) parameter.
+  [[nodiscard]] V3 endPoint(const VecX& x, int yarn, bool end, std::array<double, 4>* w = nullptr,
+                            int* base = nullptr) const {
+    const Yarn& y = yarns[idx(yarn)];
+    const int spans = y.controls - 3;
+    const long s = end ? spans - 1 : 0;
+    const double u = end ? y.knots[idx(spans + 3)] : y.knots[3];
+    std::array<std::array<double, 4>, 3> d{};
+    splineBasis([&](long k) { return y.knots[idx(k + 3)]; }, s, u, d);
+    V3 p = V3::Zero();
+    const int b = y.offset + 3 * static_cast<int>(s);
+    for (int k = 0; k < 4; ++k) p += d[0][idx(k)] * x.segment<3>(b + 3 * k);
+    if (w) *w = d[0];
+    if (base) *base = b;
+    return p;
+  }
+
+  [[nodiscard]] double tieLength(const VecX& x, const Tie& tie) const {
+    return (endPoint(x, tie.yarnA, tie.endA) - endPoint(x, tie.yarnB, tie.endB)).norm();
+  }
+
+  [[nodiscard]] std::array<V3, 3> curvePoint(const VecX& x, int yarn, double u) const {
+    const Yarn& y = yarns[idx(yarn)];
+    const int spans = y.controls - 3;
+    const auto first = y.knots.begin() + 3, last = y.knots.begin() + 3 + spans;
+    long s = static_cast<long>(std::upper_bound(first, last, u) - first) - 1;
+    s = std::clamp<long>(s, 0, spans - 1);
+    std::array<std::array<double, 4>, 3> d{};
+    splineBasis([&](long k) { return y.knots[idx(k + 3)]; }, s, u, d);
+    std::array<V3, 3> out{V3::Zero(), V3::Zero(), V3::Zero()};
+    const int b = y.offset + 3 * static_cast<int>(s);
+    for (int k = 0; k < 4; ++k)
+      for (int o = 0; o < 3; ++o) out[idx(o)] += d[idx(o)][idx(k)] * x.segment<3>(b + 3 * k);
+    return out;
+  }
+
+  // Cell lengths ℓ_c from A_.
+  [[nodiscard]] VecX cellLengths() const {
+    VecX ell = VecX::Zero(targets.size());
+    for (size_t i = 0; i < samples.size(); ++i) ell[samples[i].cell] += samples[i].weight * A_[i].norm();
+    return ell;
+  }
+
+  [[nodiscard]] VecX stretch(const VecX& x) {
+    positions(x);
+    return (cellLengths() - targets).cwiseQuotient(targets);
+  }
+
+  // Sample pairs closer than `cutoff` (i < j; one yarn's own pairs only when far apart along it),
+  // in two fixed halves of i.
+  void pairs(double cutoff, std::array<std::vector<std::array<int, 2>>, 2>& out) {
+    out[0].clear(), out[1].clear();
+    V3 lo = V3::Constant(kInf), hi = V3::Constant(-kInf);
+    for (const V3& p : P_) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    double h = cutoff;
+    const auto count = [&](double cell) {
+      return ((hi - lo) / cell).array().floor().cast<long>() + 1;
+    };
+    Eigen::Array<long, 3, 1> n = count(h);
+    while (n.prod() > 4'000'000) h *= 1.5, n = count(h);
+    const size_t cells = idx(n.prod());
+    head_.assign(cells + 1, 0);
+    cellOf_.resize(P_.size());
+    order_.resize(P_.size());
+    for (size_t i = 0; i < P_.size(); ++i) {
+      const Eigen::Array<long, 3, 1> c = ((P_[i] - lo) / h).array().floor().cast<long>().min(n - 1);
+      cellOf_[i] = static_cast<int>((c[0] * n[1] + c[1]) * n[2] + c[2]);
+      ++head_[idx(cellOf_[i]) + 1];
+    }
+    for (size_t c = 0; c < cells; ++c) head_[c + 1] += head_[c];
+    fill_.assign(head_.begin(), head_.end() - 1);
+    for (size_t i = 0; i < P_.size(); ++i) order_[idx(fill_[idx(cellOf_[i])]++)] = static_cast<int>(i);
+    const double cut2 = cutoff * cutoff;
+    const size_t half = P_.size() / 2;
+    twoChunks(threads, [&](int part) {
+      auto& mine = out[idx(part)];
+      const size_t from = part == 0 ? 0 : half, to = part == 0 ? half : P_.size();
+      for (size_t i = from; i < to; ++i) {
+        const long c = cellOf_[i];
+        const long cz = c % n[2], cy = (c / n[2]) % n[1], cx = c / (n[2] * n[1]);
+        const Sample& si = samples[i];
+        for (long dx = -1; dx <= 1; ++dx) {
+          const long gx = cx + dx;
+          if (gx < 0 || gx >= n[0]) continue;
+          for (long dy = -1; dy <= 1; ++dy) {
+            const long gy = cy + dy;
+            if (gy < 0 || gy >= n[1]) continue;
+            for (long dz = -1; dz <= 1; ++dz) {
+              const long gz = cz + dz;
+              if (gz < 0 || gz >= n[2]) continue;
+              const long g = (gx * n[1] + gy) * n[2] + gz;
+              for (int k = head_[idx(g)]; k < head_[idx(g) + 1]; ++k) {
+                const int j = order_[idx(k)];
+                if (idx(j) <= i) continue;
+                if ((P_[i] - P_[idx(j)]).squaredNorm() >= cut2) continue;
+                const Sample& sj = samples[idx(j)];
+                if (si.yarn == sj.yarn && std::abs(si.arc - sj.arc) < selfExclusion) continue;
+                mine.push_back({static_cast<int>(i), j});
+              }
+            }
+          }
+        }
+      }
+      // Cell order within a half depends on the grid only: sort for a fixed summation order.
+      std::sort(mine.begin(), mine.end());
+    });
+  }
+
+  // E and its gradient g; +infinity when a contact pair is at or inside the floor.
+  double evaluate(const VecX& x, VecX& g, Terms* terms = nullptr) {
+    g.setZero(x.size());
+    positions(x);
+    const size_t n = samples.size();
+    F0_.assign(n, V3::Zero());
+    F1_.assign(n, V3::Zero());
+    F2_.assign(n, V3::Zero());
+    Terms t;
+    // Contact.
+    std::array<std::vector<std::array<int, 2>>, 2> found;
+    if (activation > 0.0) pairs(activation, found);
+    const double width = activation - floor;
+    std::array<double, 2> ec{0.0, 0.0};
+    std::array<bool, 2> inside{false, false};
+    std::array<std::vector<V3>, 2> force;
+    twoChunks(threads, [&](int part) {
+      auto& f = force[idx(part)];
+      f.assign(n, V3::Zero());
+      double e = 0.0;
+      for (const auto& q : found[idx(part)]) {
+        const V3 d = P_[idx(q[0])] - P_[idx(q[1])];
+        const double r = d.norm();
+        const double s = (r - floor) / width;
+        if (!(s > 0.0)) {
+          inside[idx(part)] = true;
+          return;
+        }
+        if (s >= 1.0) continue;
+        e += -stiffness * (1.0 - s) * (1.0 - s) * std::log(s);
+        const double dr = stiffness / width * (2.0 * (1.0 - s) * std::log(s) - (1.0 - s) * (1.0 - s) / s);
+        const V3 v = d / r * dr;
+        f[idx(q[0])] += v;
+        f[idx(q[1])] -= v;
+      }
+      ec[idx(part)] = e;
+    });
+    if (inside[0] || inside[1]) {
+      g.setZero();
+      return kInf;
+    }
+    t.contact = ec[0] + ec[1];
+    // Length: cell lengths first.
+    const VecX ell = cellLengths();
+    VecX dEdl(ell.size());
+    for (Eigen::Index c = 0; c < ell.size(); ++c) {
+      const double gc = (ell[c] - targets[c]) / targets[c];
+      t.length += multipliers[c] * gc + 0.5 * penalty * gc * gc;
+      dEdl[c] = (multipliers[c] + penalty * gc) / targets[c];
+    }
+    // Bending and the length forces, per sample.
+    std::array<double, 2> eb{0.0, 0.0};
+    const size_t half = n / 2;
+    twoChunks(threads, [&](int part) {
+      const size_t lo = part == 0 ? 0 : half, hi = part == 0 ? half : n;
+      double e = 0.0;
+      for (size_t i = lo; i < hi; ++i) {
+        const V3& a = A_[i];
+        const V3& b = B_[i];
+        const double aa = a.squaredNorm(), bb = b.squaredNorm(), ab = a.dot(b);
+        const double n5 = aa * aa * std::sqrt(aa);
+        const double c2 = aa * bb - ab * ab;  // |a × b|²: κ² |C'| = |a × b|² / |a|⁵
+        const double w = samples[i].weight;
+        e += w * c2 / n5;
+        // The yarn's speed along its parameter held near the start's: zero at the start, it keeps
+        // a free end from folding its control points into a cusp (where κ² |C'| blows up).
+        const double speed = std::sqrt(aa), s0 = samples[i].speed, ds = (speed - s0) / s0;
+        e += 0.5 * speedStiffness * w * ds * ds;
+        F1_[i] = w * ((2.0 * bb * a - 2.0 * ab * b) / n5 - 5.0 * c2 * a / (n5 * aa)) +
+                 (dEdl[samples[i].cell] * w + speedStiffness * w * ds / s0) * a / speed;
+        F2_[i] = w * (2.0 * aa * b - 2.0 * ab * a) / n5;
+        F0_[i] = force[0][i] + force[1][i];
+      }
+      eb[idx(part)] = e;
+    });
+    t.bending = eb[0] + eb[1];
+    // Scatter onto the control points, yarn by yarn (a sample touches its own yarn's only).
+    const size_t yhalf = yarns.size() / 2;
+    twoChunks(threads, [&](int part) {
+      const size_t lo = part == 0 ? 0 : yhalf, hi = part == 0 ? yhalf : yarns.size();
+      for (size_t y = lo; y < hi; ++y)
+        for (int i = yarns[y].first; i < yarns[y].first + yarns[y].count; ++i) {
+          const Sample& s = samples[idx(i)];
+          for (int k = 0; k < 4; ++k)
+            g.segment<3>(s.base + 3 * k) +=
+                s.b0[idx(k)] * F0_[idx(i)] + s.b1[idx(k)] * F1_[idx(i)] + s.b2[idx(k)] * F2_[idx(i)];
+        }
+    });
+    // Selvedge ties.
+    for (const Tie& tie : ties) {
+      std::array<double, 4> wa{}, wb{};
+      int ba = 0, bb = 0;
+      const V3 pa = endPoint(x, tie.yarnA, tie.endA, &wa, &ba);
+      const V3 pb = endPoint(x, tie.yarnB, tie.endB, &wb, &bb);
+      const V3 d = pa - pb;
+      const double r = d.norm();
+      // An inextensible rope between the two ends, by the same augmented Lagrangian as a cell:
+      // it carries the yarn's tension round the selvedge.
+      const double gt = (r - tie.rest) / tie.rest;
+      t.selvedge += tie.multiplier * gt + 0.5 * penalty * gt * gt;
+      const V3 f = r > 0.0 ? V3((tie.multiplier + penalty * gt) / tie.rest * d / r) : V3::Zero();
+      for (int k = 0; k < 4; ++k) {
+        g.segment<3>(ba + 3 * k) += wa[idx(k)] * f;
+        g.segment<3>(bb + 3 * k) -= wb[idx(k)] * f;
+      }
+    }
+    if (terms) *terms = t;
+    return t.bending + t.contact + t.length + t.selvedge;
+  }
+
+  // ∇ℓ_c for every cell, as (variable, value) lists, at x.
+  void lengthGradients(const VecX& x, std::vector<std::vector<std::pair<int, V3>>>& out) {
+    positions(x);
+    out.assign(idx(targets.size()), {});
+    for (size_t i = 0; i < samples.size(); ++i) {
+      const Sample& s = samples[i];
+      const V3 t = s.weight * A_[i] / A_[i].norm();
+      for (int k = 0; k < 4; ++k) out[idx(s.cell)].push_back({s.base + 3 * k, s.b1[idx(k)] * t});
+    }
+  }
+
+  [[nodiscard]] double sampledClearance(const VecX& x, double cutoff) {
+    positions(x);
+    std::array<std::vector<std::array<int, 2>>, 2> found;
+    pairs(cutoff, found);
+    double best = cutoff;
+    for (const auto& half : found)
+      for (const auto& q : half) best = std::min(best, (P_[idx(q[0])] - P_[idx(q[1])]).norm());
+    return best;
+  }
+
+  // The sampled clearance refined on the curves: Newton on |A(u) - B(v)|² from every pair within
+  // 1.2 times the sampled minimum.
+  [[nodiscard]] double clearance(const VecX& x, double cutoff) {
+    positions(x);
+    std::array<std::vector<std::array<int, 2>>, 2> found;
+    pairs(cutoff, found);
+    double sampled = cutoff;
+    for (const auto& half : found)
+      for (const auto& q : half) sampled = std::min(sampled, (P_[idx(q[0])] - P_[idx(q[1])]).norm());
+    double best = sampled;
+    for (const auto& half : found)
+      for (const auto& q : half) {
+        if ((P_[idx(q[0])] - P_[idx(q[1])]).norm() > sampled * 1.2 + 1e-12) continue;
+        const Sample& si = samples[idx(q[0])];
+        const Sample& sj = samples[idx(q[1])];
+        const Yarn& yi = yarns[idx(si.yarn)];
+        const Yarn& yj = yarns[idx(sj.yarn)];
+        const double ui0 = yi.knots[3], ui1 = yi.knots[idx(yi.controls)];
+        const double uj0 = yj.knots[3], uj1 = yj.knots[idx(yj.controls)];
+        double u = si.u, v = sj.u;
+        const double step = 2.0 * (ui1 - ui0) / yi.count;
+        double dist = kInf;
+        for (int it = 0; it < 20; ++it) {
+          const auto A = curvePoint(x, si.yarn, u);
+          const auto B = curvePoint(x, sj.yarn, v);
+          const V3 d = A[0] - B[0];
+          dist = std::min(dist, d.norm());
+          const double gu = d.dot(A[1]), gv = -d.dot(B[1]);
+          Eigen::Matrix2d hm;
+          hm << A[1].dot(A[1]) + d.dot(A[2]), -A[1].dot(B[1]), -A[1].dot(B[1]), B[1].dot(B[1]) - d.dot(B[2]);
+          Eigen::Vector2d delta = -hm.ldlt().solve(Eigen::Vector2d(gu, gv));
+          if (!delta.allFinite() || hm.determinant() <= 0.0)
+            delta = -Eigen::Vector2d(gu, gv) / (A[1].squaredNorm() + B[1].squaredNorm());
+          delta = delta.cwiseMax(-step).cwiseMin(step);
+          u = std::clamp(u + delta[0], ui0, ui1);
+          v = std::clamp(v + delta[1], uj0, uj1);
+          if (delta.norm() < 1e-14) break;
+        }
+        const double d = (curvePoint(x, si.yarn, u)[0] - curvePoint(x, sj.yarn, v)[0]).norm();
+        // One yarn's pair that slid together along it is no contact.
+        if (si.yarn == sj.yarn) {
+          const double arcPerU = std::abs(si.arc - sj.arc) / std::max(1e-12, std::abs(si.u - sj.u));
+          if (std::abs(u - v) * arcPerU < selfExclusion) continue;
+        }
+        best = std::min({best, d, dist});
+      }
+    return best;
+  }
+
+ private:
+  std::vector<V3> P_, A_, B_, F0_, F1_, F2_;
+  std::vector<int> head_, cellOf_, order_, fill_;
+};
+
+// The objective for LBFGS++, with the step guard (a trial further than maxMove from the last
+// point that lowered the energy is refused) and the best point seen.
+struct Objective {
+  FreeEnergy& energy;
+  double maxMove = 0.0;
+  VecX reference;
+  double referenceEnergy = kInf;
+  VecX best;
+  double bestEnergy = kInf;
+
+  double operator()(const VecX& x, VecX& g) {
+    if (reference.size() == x.size() && (x - reference).cwiseAbs().maxCoeff() > maxMove) {
+      g.setZero(x.size());
+      return kInf;
+    }
+    const double e = energy.evaluate(x, g);
+    if (!std::isfinite(e)) return kInf;
+    if (e < referenceEnergy) reference = x, referenceEnergy = e;
+    if (e < bestEnergy) best = x, bestEnergy = e;
+    return e;
+  }
+};
+
+double rms(const VecX& g) { return g.size() ? g.norm() / std::sqrt(static_cast<double>(g.size())) : 0.0; }
+
+// Steepest descent, each step moving no variable further than half the step guard and halved
+// until the energy falls: for a start whose stiffest pair makes LBFGS's first line search fail.
+int descend(Objective& f, VecX& x, int steps) {
+  VecX g;
+  f.reference.resize(0);
+  double e = f(x, g);
+  int taken = 0;
+  for (; taken < steps && std::isfinite(e); ++taken) {
+    const double gmax = g.cwiseAbs().maxCoeff();
+    if (!(gmax > 0.0) || !std::isfinite(gmax)) break;
+    double t = 0.5 * f.maxMove / gmax;
+    bool lowered = false;
+    VecX gt;
+    for (int h = 0; h < 40 && !lowered; ++h, t *= 0.5) {
+      const VecX trial = x - t * g;
+      f.reference.resize(0);
+      const double et = f(trial, gt);
+      if (et < e) x = trial, e = et, g = gt, lowered = true;
+    }
+    if (!lowered) break;
+  }
+  f.reference.resize(0);
+  return taken;
+}
+
+// LBFGS from x for at most `iterations`, restarted from the best point when a line search fails
+// or a step is refused. Returns the iterations taken; x is left at the best point.
+int minimize(Objective& f, VecX& x, int iterations, double tolerance) {
+  LBFGSpp::LBFGSParam<double> param;
+  param.m = 20;
+  param.epsilon = tolerance;
+  param.epsilon_rel = 0.0;
+  param.past = 0;
+  param.delta = 0.0;
+  param.max_iterations = iterations;
+  param.max_linesearch = 60;
+  param.linesearch = LBFGSpp::LBFGS_LINESEARCH_BACKTRACKING_ARMIJO;
+  int taken = 0;
+  for (int restart = 0; restart < 40 && taken < iterations; ++restart) {
+    param.max_iterations = iterations - taken;
+    LBFGSpp::LBFGSSolver<double, LBFGSpp::LineSearchBacktracking> solver(param);
+    const VecX start = x;
+    f.reference = x;
+    f.referenceEnergy = kInf;
+    f.best.resize(0);
+    f.bestEnergy = kInf;
+    double fx = 0.0;
+    bool failed = false;
+    int k = 0;
+    try {
+      k = solver.minimize(f, x, fx);
+    } catch (const std::exception&) {
+      failed = true;
+      k = 1;
+    }
+    taken += std::max(1, k);
+    x = f.best.size() == x.size() ? f.best : start;
+    VecX g;
+    f.reference.resize(0);
+    const double e = f(x, g);
+    if (!std::isfinite(e)) {
+      x = start;
+      break;
+    }
+    if (!failed || g.norm() <= tolerance) break;
+    // A line search that fails at once: guarded steepest-descent steps, then LBFGS again.
+    const int steps = descend(f, x, 20);
+    taken += steps;
+    if (steps == 0 && x == start) break;  // no progress at all: more restarts would repeat it
+  }
+  f.reference.resize(0);
+  return taken;
+}
+
+// The yarn each cell of the repeat holds, in units of L, as relaxPhysical sets it: the geometry
+// stage's cell length over the Table I loop's length (a knit cell's is about 1).
+std::vector<std::vector<double>> cellTargets(const StitchPattern& pattern, const LoopParameters& loop,
+                                             double yarnDiameter) {
+  LoopParameters start = loop;
+  start.yarnDiameter = yarnDiameter;
+  const double table = loopLength(loop);
+  std::vector<double> gx, gw;
+  gaussNodes(8, gx, gw);
+  std::vector<std::vector<double>> out;
+  for (const auto& row : coursePaths(pattern, start))
+    for (const CoursePath& path : row) {
+      std::vector<double> cells(idx(path.columns()), 0.0);
+      const int n = path.curve.periodSize();
+      const int spans = n / path.columns();
+      for (int s = 0; s < n; ++s) {
+        const double u0 = path.curve.periodKnots()[idx(s)];
+        const double u1 = s + 1 < n ? path.curve.periodKnots()[idx(s + 1)] : 1.0 + path.curve.periodKnots()[0];
+        for (size_t q = 0; q < gx.size(); ++q)
+          cells[idx(s / spans)] += (u1 - u0) * gw[q] * path.curve.derivatives(u0 + (u1 - u0) * gx[q], 1)[1].norm();
+      }
+      for (double& c : cells) c /= table;
+      out.push_back(std::move(cells));
+    }
+  return out;
+}
+
+}  // namespace
+
+FreeCurl measureCurl(const std::vector<std::vector<CoursePath>>& paths, double spacing, double width) {
+  FreeCurl curl;
+  const int m = static_cast<int>(paths.size());
+  if (m == 0 || paths[0].empty()) return curl;
+  const int n = paths[0][0].columns();
+  std::vector<double> col(idx(n), 0.0), row(idx(m), 0.0);
+  std::vector<int> colCount(idx(n), 0), rowCount(idx(m), 0);
+  double mid = 0.0;
+  int midCount = 0;
+  for (int i = 0; i < m; ++i)
+    for (const CoursePath& p : paths[idx(i)])
+      for (int j = 0; j < p.columns(); ++j)
+        for (int k = 0; k < kCellDataPoints; ++k) {
+          const double z = p.dataPoints[idx(j) * kCellDataPoints + idx(k)].z();
+          col[idx(j)] += z, ++colCount[idx(j)];
+          row[idx(i)] += z, ++rowCount[idx(i)];
+          if (4 * i >= m && 4 * i < 3 * m && 4 * j >= n && 4 * j < 3 * n) mid += z, ++midCount;
+        }
+  for (int j = 0; j < n; ++j) col[idx(j)] /= std::max(1, colCount[idx(j)]);
+  for (int i = 0; i < m; ++i) row[idx(i)] /= std::max(1, rowCount[idx(i)]);
+  mid /= std::max(1, midCount);
+  curl.side = 0.5 * (col[0] + col[idx(n - 1)]) - mid;
+  curl.top = row[idx(m - 1)] - mid;
+  curl.bottom = row[0] - mid;
+  const auto second = [](const std::vector<double>& v, size_t a, size_t b, size_t c, double h) {
+    return (v[a] - 2.0 * v[b] + v[c]) / (h * h);
+  };
+  if (n >= 3)
+    curl.sideCurvature = 0.5 * (second(col, 0, 1, 2, width) +
+                                second(col, idx(n - 1), idx(n - 2), idx(n - 3), width));
+  if (m >= 3) {
+    curl.topCurvature = second(row, idx(m - 1), idx(m - 2), idx(m - 3), spacing);
+    curl.bottomCurvature = second(row, 0, 1, 2, spacing);
+  }
+  // The profiles' curvature: sign so that an edge bending towards +z is positive, as z'' of the
+  // profile is (the second difference) whatever side it is on.
+  return curl;
+}
+
+namespace mechanics {
+
+struct FreeFabricEnergy::State {
+  PhysicalRelaxation repeat;
+  FreeEnergy energy;
+  VecX start;
+  std::vector<const CoursePath*> source;  // per open yarn: its path of the repeat
+  double L = 0.0, d = 0.0, C = 0.0, bendPerCell = 0.0;
+  int courses = 0, wales = 0, cols = 1;
+};
+
+FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParameters& loop,
+                                   double yarnDiameter, const PhysicalRelaxation& repeat, int courses,
+                                   int wales, int samplesPerSpan, double clearanceMargin,
+                                   double activation, int threads)
+    : state_(std::make_unique<State>()) {
+  if (samplesPerSpan < 1 || samplesPerSpan > 16)
+    throw InvalidInputError("samples per span must be from 1 to 16");
+  if (courses < 1 || wales < 1) throw InvalidInputError("a free fabric has at least one loop");
+  State& st = *state_;
+  st.repeat = repeat;
+  const PhysicalRelaxation& rep = st.repeat;
+  const double L = rep.stitchLength;
+  const double d = yarnDiameter / L;
+  const int rows = pattern.rows(), cols = pattern.columns();
+  const double C = rep.courseSpacing;
+  if (static_cast<int>(rep.paths.size()) != rows)
+    throw InvalidInputError("the relaxed repeat is not this pattern's");
+  st.L = L, st.d = d, st.C = C, st.courses = courses, st.wales = wales, st.cols = cols;
+  struct {
+    int samplesPerSpan;
+    double clearanceMargin, activation;
+    int threads;
+  } const options{samplesPerSpan, clearanceMargin, activation, threads};
+  FreeEnergy& energy = st.energy;
+  std::vector<const CoursePath*>& source = st.source;
+  // The open yarns: course i's yarn of each slot is its repeat row's periodic curve on
+  // [0, wales / cols], moved up by i·C: control points -3 .. 16·wales - 1 of the periodic one.
+  energy.threads = std::clamp(options.threads, 1, 2);
+  std::vector<double> gx, gw;
+  gaussNodes(options.samplesPerSpan, gx, gw);
+  std::vector<V3> startControls;
+  std::vector<double> targets;
+  std::vector<int> repeatYarn;  // per open yarn: its yarn of the repeat (row by row, slot order)
+  std::vector<int> firstYarnOfRow;
+  for (int r = 0, k = 0; r < rows; k += static_cast<int>(rep.paths[idx(r)].size()), ++r) firstYarnOfRow.push_back(k);
+  const auto repeatTargets = cellTargets(pattern, loop, yarnDiameter);
+  const int spans = kCellDataPoints * wales;
+  for (int i = 0; i < courses; ++i) {
+    const auto& row = rep.paths[idx(i % rows)];
+    for (const CoursePath& path : row) {
+      FreeEnergy::Yarn y;
+      y.course = i;
+      y.slot = path.slot;
+      y.offset = static_cast<int>(3 * startControls.size());
+      y.controls = spans + 3;
+      y.firstCell = static_cast<int>(targets.size());
+      y.cells = wales;
+      const PeriodicCurve& curve = path.curve;
+      const long perPeriod = curve.periodSize();
+      if (perPeriod != long{kCellDataPoints} * cols || curve.degree() != 3)
+        throw InvalidInputError("the free relaxation takes cubic yarn paths with a knot per data point");
+      for (long k = -3; k <= spans + 3; ++k) y.knots.push_back(curve.knot(k));
+      for (long k = -3; k < spans; ++k) startControls.push_back(curve.controlPoint(k) + V3(0.0, i * C, 0.0));
+      for (int j = 0; j < wales; ++j) targets.push_back(0.0);  // set below
+      energy.yarns.push_back(std::move(y));
+      source.push_back(&path);
+      repeatYarn.push_back(static_cast<int>(&path - row.data()) + firstYarnOfRow[idx(i % rows)]);
+    }
+  }
+  energy.variables = static_cast<int>(3 * startControls.size());
+  VecX x(energy.variables);
+  for (size_t k = 0; k < startControls.size(); ++k) x.segment<3>(static_cast<Eigen::Index>(3 * k)) = startControls[k] / L;
+  // Samples, and the start's cell lengths and arc lengths.
+  for (size_t yi = 0; yi < energy.yarns.size(); ++yi) {
+    FreeEnergy::Yarn& y = energy.yarns[yi];
+    y.first = static_cast<int>(energy.samples.size());
+    const auto U = [&](long k) { return y.knots[idx(k + 3)]; };
+    double arc = 0.0;
+    for (long s = 0; s < spans; ++s) {
+      const double u0 = U(s), u1 = U(s + 1);
+      for (int q = 0; q < options.samplesPerSpan; ++q) {
+        FreeEnergy::Sample smp;
+        smp.yarn = static_cast<int>(yi);
+        smp.cell = y.firstCell + static_cast<int>(s / kCellDataPoints);
+        smp.base = y.offset + 3 * static_cast<int>(s);
+        smp.u = u0 + (u1 - u0) * gx[idx(q)];
+        std::array<std::array<double, 4>, 3> ders{};
+        splineBasis(U, s, smp.u, ders);
+        smp.b0 = ders[0], smp.b1 = ders[1], smp.b2 = ders[2];
+        smp.weight = (u1 - u0) * gw[idx(q)];
+        V3 a = V3::Zero();
+        for (int k = 0; k < 4; ++k) a += smp.b1[idx(k)] * x.segment<3>(smp.base + 3 * k);
+        smp.speed = a.norm();
+        smp.arc = arc + 0.5 * smp.weight * a.norm();
+        arc += smp.weight * a.norm();
+        targets[idx(smp.cell)] += smp.weight * a.norm();
+        energy.samples.push_back(smp);
+      }
+    }
+    y.count = static_cast<int>(energy.samples.size()) - y.first;
+  }
+  // Every cell holds what its cell of the repeat holds there.
+  for (const FreeEnergy::Yarn& y : energy.yarns)
+    for (int j = 0; j < wales; ++j)
+      targets[idx(y.firstCell + j)] = repeatTargets[idx(repeatYarn[idx(&y - energy.yarns.data())])][idx(j % cols)];
+  energy.targets = Eigen::Map<const VecX>(targets.data(), static_cast<Eigen::Index>(targets.size()));
+  energy.selfExclusion = 3.0 * d;
+  // Selvedges: course i's yarn ends on the right for even i, on the left for odd i, and turns
+  // there into course i + 1's yarn of the same slot.
+  for (size_t a = 0; a < energy.yarns.size(); ++a)
+    for (size_t b = 0; b < energy.yarns.size(); ++b) {
+      const auto& ya = energy.yarns[a];
+      const auto& yb = energy.yarns[b];
+      if (yb.course != ya.course + 1 || yb.slot != ya.slot) continue;
+      FreeEnergy::Tie tie;
+      tie.yarnA = static_cast<int>(a), tie.yarnB = static_cast<int>(b);
+      tie.endA = tie.endB = ya.course % 2 == 0;
+      tie.rest = (energy.endPoint(x, tie.yarnA, tie.endA) - energy.endPoint(x, tie.yarnB, tie.endB)).norm();
+      energy.ties.push_back(tie);
+    }
+
+  // The contact as the repeat's final stage has it. Its stiffness and the yarn tension (the
+  // multipliers) are what hold the relaxed repeat in equilibrium: the least-squares fit of
+  // bending + κ·contact + Σ λ_c ∇ℓ_c / L_c = 0 on the repeat (relaxPhysical does not return them,
+  // and its contact stiffness depends on its stages), so that the tiled interior starts at rest.
+  VecX g = VecX::Zero(x.size());
+  FreeEnergy::Terms terms;
+  energy.multipliers = VecX::Zero(energy.targets.size());
+  energy.positions(x);
+  double& bendPerCell = st.bendPerCell;
+  {
+    VecX gb = VecX::Zero(x.size());
+    bendPerCell = energy.evaluate(x, gb, &terms), bendPerCell = terms.bending / static_cast<double>(energy.targets.size());
+  }
+  mechanics::RepeatEnergy periodic(rep.paths, L, repeatTargets, d, options.samplesPerSpan);
+  VecX xr = periodic.startVariables();
+  xr[xr.size() - 1] = C / L;
+  const double sampled = std::min(energy.sampledClearance(x, 2.0 * d), periodic.sampledClearance(xr, 2.0 * d));
+  energy.floor = std::min(d * (1.0 - 0.5 * options.clearanceMargin), 0.999 * sampled);
+  energy.activation = d * (1.0 + options.activation);
+  energy.penalty = 1e4;
+  energy.speedStiffness = energy.penalty;
+  std::vector<double> tension;  // per repeat cell, yarn by yarn: λ_c + μ g_c
+  {
+    const Eigen::Index nv = xr.size();
+    const int cells = periodic.cellCount();
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(nv, cells + 1);
+    VecX gb = VecX::Zero(nv), gc = VecX::Zero(nv);
+    (void)periodic.bending(xr, gb);
+    (void)periodic.contact(xr, gc, energy.floor, energy.activation, 1.0);
+    M.col(0) = gc;
+    for (int c = 0; c < cells; ++c) {
+      VecX unit = VecX::Zero(cells), gl = VecX::Zero(nv);
+      unit[c] = 1.0;
+      (void)periodic.length(xr, gl, unit, 0.0);
+      M.col(c + 1) = gl;
+    }
+    const VecX fit = M.colPivHouseholderQr().solve(-gb);
+    energy.stiffness = fit[0] > 0.0 && std::isfinite(fit[0]) ? fit[0] : 1e-3 * bendPerCell;
+    for (int c = 0; c < cells; ++c) tension.push_back(fit[c + 1]);
+  }
+  {
+    const VecX stretchStart = energy.stretch(x);
+    std::vector<int> firstCellOfYarn;
+    for (int y = 0, k = 0; y < periodic.yarnCount(); k += static_cast<int>(repeatTargets[idx(y)].size()), ++y)
+      firstCellOfYarn.push_back(k);
+    for (size_t yi = 0; yi < energy.yarns.size(); ++yi) {
+      const FreeEnergy::Yarn& y = energy.yarns[yi];
+      for (int j = 0; j < wales; ++j) {
+        const int k = y.firstCell + j;
+        energy.multipliers[k] = tension[idx(firstCellOfYarn[idx(repeatYarn[yi])] + j % cols)] -
+                                energy.penalty * stretchStart[k];
+      }
+    }
+    // A selvedge rope starts with the tension of the cells it joins (their mean).
+    for (FreeEnergy::Tie& tie : energy.ties) {
+      const auto endCell = [&](int yarn, bool end) {
+        const FreeEnergy::Yarn& y = energy.yarns[idx(yarn)];
+        const int j = end ? wales - 1 : 0;
+        return tension[idx(firstCellOfYarn[idx(repeatYarn[idx(yarn)])] + j % cols)] /
+               energy.targets[y.firstCell + j];
+      };
+      tie.multiplier = 0.5 * (endCell(tie.yarnA, tie.endA) + endCell(tie.yarnB, tie.endB)) * tie.rest;
+    }
+  }
+  st.start = x;
+}
+
+FreeFabricEnergy::~FreeFabricEnergy() = default;
+
+Eigen::VectorXd FreeFabricEnergy::startVariables() const { return state_->start; }
+int FreeFabricEnergy::variables() const noexcept { return state_->energy.variables; }
+int FreeFabricEnergy::yarnCount() const noexcept { return static_cast<int>(state_->energy.yarns.size()); }
+int FreeFabricEnergy::controlsPerYarn() const noexcept { return kCellDataPoints * state_->wales + 3; }
+double FreeFabricEnergy::bendingPerCell() const noexcept { return state_->bendPerCell; }
+void FreeFabricEnergy::setThreads(int threads) { state_->energy.threads = std::clamp(threads, 1, 2); }
+double FreeFabricEnergy::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& g) {
+  return state_->energy.evaluate(x, g);
+}
+Eigen::VectorXd FreeFabricEnergy::stretch(const Eigen::VectorXd& x) { return state_->energy.stretch(x); }
+
+}  // namespace mechanics
+
+FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loop, double yarnDiameter,
+                         std::optional<double> stitchLength, int courses, int wales,
+                         const FreeRelaxOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto elapsed = [t0] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  if (courses < 2 || wales < 2 || long{courses} * wales > kMaxFreeLoops) {
+    const bool few = courses < 2 || wales < 2;
+    throw InvalidParameterError(courses < 2 || (!few && courses >= wales) ? "courses" : "wales",
+                                "free edges take a fabric of 2 × 2 to " + std::to_string(kMaxFreeLoops) +
+                                    " loops (courses × wales), got " + std::to_string(courses) + " × " +
+                                    std::to_string(wales));
+  }
+  FreeRelaxation report;
+  report.repeat = relaxPhysical(pattern, loop, yarnDiameter, stitchLength, options.repeat);
+  const PhysicalRelaxation& rep = report.repeat;
+  const double L = rep.stitchLength;
+  const double d = yarnDiameter / L;
+  const int cols = pattern.columns();
+  const double C = rep.courseSpacing;
+  report.courses = courses;
+  report.wales = wales;
+  report.courseSpacing = C;
+  report.loopWidth = rep.repeatWidth / cols;
+  report.yarnDiameter = yarnDiameter;
+  report.stitchLength = L;
+
+  mechanics::FreeFabricEnergy fabric(pattern, loop, yarnDiameter, report.repeat, courses, wales,
+                                     options.samplesPerSpan, options.clearanceMargin, options.activation,
+                                     options.threads);
+  mechanics::FreeFabricEnergy::State& st = *fabric.state_;
+  FreeEnergy& energy = st.energy;
+  const std::vector<const CoursePath*>& source = st.source;
+  const double bendPerCell = st.bendPerCell;
+  VecX x = st.start;
+  VecX g = VecX::Zero(x.size());
+  FreeEnergy::Terms terms;
+  const double accept = options.gradientTolerance * (1.0 + bendPerCell);
+  report.gradientTolerance = accept;
+  report.variables = energy.variables;
+  double lastEnergy = energy.evaluate(x, g);
+  report.gradientRmsBefore = rms(g);
+  const double need = d * (1.0 - options.clearanceMargin);
+
+  Objective f{energy, 0.3 * energy.floor, {}, kInf, {}, kInf};
+  int iterations = 0;
+  double gradientRms = report.gradientRmsBefore;
+  VecX stretch = energy.stretch(x);
+  double lastStretch = kInf;
+  int stalled = 0;
+  const double sqrtN = std::sqrt(static_cast<double>(x.size()));
+  while (iterations < options.maxIterations) {
+    const int budget = std::min(options.maxIterations - iterations, 2000);
+    iterations += minimize(f, x, budget, 0.5 * accept * sqrtN);
+    ++report.rounds;
+    const double e = energy.evaluate(x, g);
+    gradientRms = rms(g);
+    // Rounds that no longer lower the energy (the line searches fail at once) end the search.
+    stalled = e < lastEnergy - 1e-12 * std::abs(lastEnergy) ? 0 : stalled + 1;
+    lastEnergy = e;
+    stretch = energy.stretch(x);
+    const double worst = stretch.cwiseAbs().maxCoeff();
+    reportRelaxProgress({.method = "physical-free", .stage = report.rounds, .finalStage = true,
+                         .radiusFraction = energy.floor / d, .iterations = iterations,
+                         .maxIterations = options.maxIterations, .energy = f.bestEnergy,
+                         .gradientNorm = gradientRms, .gradientTolerance = accept,
+                         .maxStretch = worst, .seconds = elapsed()});
+    if (stalled >= 3) break;
+    if (gradientRms > accept) continue;  // the round ran out of iterations: go on
+    if (worst < options.maxStretch) break;
+    // Stationary but not holding the lengths: the multipliers take the tension the penalty
+    // carried (augmented Lagrangian), and the penalty grows when that did not cut the stretch.
+    energy.multipliers += energy.penalty * stretch;
+    for (FreeEnergy::Tie& tie : energy.ties)
+      tie.multiplier += energy.penalty * (energy.tieLength(x, tie) - tie.rest) / tie.rest;
+    if (worst > 0.25 * lastStretch) energy.penalty = std::min(energy.penalty * 4.0, 1e7);
+    lastStretch = worst;
+  }
+  report.iterations = iterations;
+  report.gradientRms = gradientRms;
+  report.maxStretch = stretch.cwiseAbs().maxCoeff();
+  energy.evaluate(x, g, &terms);
+  report.bendingEnergy = terms.bending;
+  report.contactEnergy = terms.contact;
+  report.lengthEnergy = terms.length;
+  report.selvedgeEnergy = terms.selvedge;
+  report.clearance = energy.clearance(x, 2.0 * d) * L;
+  report.converged = gradientRms <= accept && report.maxStretch < options.maxStretch &&
+                     report.clearance >= need * L;
+  report.seconds = elapsed();
+  if (!report.converged) {
+    std::ostringstream msg;
+    msg << "the free-edge relaxation of " << courses << " × " << wales << " did not converge after "
+        << iterations << " iterations (" << report.seconds << " s" << (stalled >= 3 ? ", stalled" : "")
+        << "): RMS gradient " << gradientRms
+        << " per variable (tolerance " << accept << ", " << report.gradientRmsBefore
+        << " at the start), stretch " << report.maxStretch << " (at most " << options.maxStretch
+        << "), clearance " << report.clearance << " mm of d = " << yarnDiameter << " mm";
+    throw NumericalError(msg.str());
+  }
+
+  // The relaxed paths: data points of course i at its parameters, in course coordinates, and a
+  // periodic curve through them with the course's own span as drift.
+  for (int i = 0; i < courses; ++i) report.paths.emplace_back();
+  for (size_t yi = 0; yi < energy.yarns.size(); ++yi) {
+    const FreeEnergy::Yarn& y = energy.yarns[yi];
+    const CoursePath& rp = *source[yi];
+    std::vector<StitchType> cells;
+    std::vector<Vec3> points;
+    std::vector<double> parameters;
+    const V3 shift(0.0, y.course * C, 0.0);
+    for (int j = 0; j < wales; ++j) {
+      const int c = j % cols;
+      const double period = static_cast<double>(j / cols);
+      cells.push_back(rp.cells[idx(c)]);
+      for (int k = 0; k < kCellDataPoints; ++k) {
+        const double u = rp.parameters[idx(c * kCellDataPoints + k)];
+        points.push_back(energy.curvePoint(x, static_cast<int>(yi), u + period)[0] * L - shift);
+        parameters.push_back((j + u * cols - c) / wales);
+      }
+    }
+    const double uEnd = y.knots[idx(y.controls)];
+    const V3 drift = energy.curvePoint(x, static_cast<int>(yi), uEnd)[0] * L - shift - points.front();
+    PeriodicCurve curve = interpolatePeriodic(points, drift, parameters, 3).curve;
+    CoursePath path{rp.slot, rp.color, std::move(cells), std::move(points), std::move(parameters),
+                    std::move(curve)};
+    report.paths[idx(y.course)].push_back(std::move(path));
+  }
+  report.curl = measureCurl(report.paths, C, report.loopWidth);
+  report.seconds = elapsed();
+  return report;
+}
+
+nlohmann::json freeRelaxationToJson(const FreeRelaxation& r) {
+  return nlohmann::json{
+      {"method", "physical"},
+      {"boundary", "free"},
+      {"courses", r.courses},
+      {"wales", r.wales},
+      {"bending_energy", r.bendingEnergy},
+      {"contact_energy", r.contactEnergy},
+      {"length_energy", r.lengthEnergy},
+      {"selvedge_energy", r.selvedgeEnergy},
+      {"gradient_rms", r.gradientRms},
+      {"gradient_rms_before", r.gradientRmsBefore},
+      {"gradient_tolerance", r.gradientTolerance},
+      {"stopping_rule", "RMS gradient per variable at most gradient_tolerance, every cell within 0.2 % "
+                        "of its length"},
+      {"variables", r.variables},
+      {"iterations", r.iterations},
+      {"rounds", r.rounds},
+      {"seconds", r.seconds},
+      {"converged", r.converged},
+      {"clearance_mm", r.clearance},
+      {"max_stretch", r.maxStretch},
+      {"stitch_length_mm", r.stitchLength},
+      {"yarn_diameter_mm", r.yarnDiameter},
+      {"course_spacing_mm", r.courseSpacing},
+      {"loop_width_mm", r.loopWidth},
+      {"curl",
+       {{"side_mm", r.curl.side},
+        {"top_mm", r.curl.top},
+        {"bottom_mm", r.curl.bottom},
+        {"side_curvature_per_mm", r.curl.sideCurvature},
+        {"top_curvature_per_mm", r.curl.topCurvature},
+        {"bottom_curvature_per_mm", r.curl.bottomCurvature}}},
+      {"repeat", physicalRelaxationToJson(r.repeat)}};
+}
+
+}  // namespace knitsim
