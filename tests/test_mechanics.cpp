@@ -41,7 +41,13 @@ double term(const RepeatEnergy& e, int which, const Eigen::VectorXd& x, Eigen::V
     case 1: return e.contact(x, g, floor, activation, 0.7);
     case 2: return e.length(x, g, multipliers, 37.0);
     // A radius far above the yarn's, so that many leg/head pairs are inside its margin.
-    default: return e.side(x, g, 6.0 * activation, 5.0);
+    case 3: return e.side(x, g, 6.0 * activation, 5.0);
+    // The anchor to the start (the perturbed x is away from it everywhere).
+    default: {
+      Eigen::VectorXd reference = e.startVariables();
+      reference[reference.size() - 1] = 0.2;
+      return e.anchor(x, g, reference, 3.0);
+    }
   }
 }
 
@@ -70,13 +76,14 @@ TEST(Mechanics, GradientsMatchFiniteDifferences) {
       const double floor = 0.5 * energy.sampledClearance(x, 0.2);
       const double activation = 2.5 * loop.yarnDiameter / L;
       ASSERT_GT(energy.sidePairCount(), 0) << name << ": no leg/head pairs";
-      for (int which = 0; which < 4; ++which) {
+      for (int which = 0; which < 5; ++which) {
         Eigen::VectorXd g, ga, gb;
         const double e0 = term(energy, which, x, g, multipliers, floor, activation);
         ASSERT_TRUE(std::isfinite(e0)) << name << " term " << which;
         const double scale = std::max(1.0, g.cwiseAbs().maxCoeff());
-        if (which == 1 || which == 3) {
-          ASSERT_GT(e0, 0.0) << name << ": no pair in the " << (which == 1 ? "contact zone" : "side margin");
+        if (which == 1 || which == 3 || which == 4) {
+          ASSERT_GT(e0, 0.0) << name << ": nothing in the "
+                            << (which == 1 ? "contact zone" : which == 3 ? "side margin" : "anchor");
         }
         double worst = 0.0;
         Eigen::Index at = 0;
@@ -93,7 +100,7 @@ TEST(Mechanics, GradientsMatchFiniteDifferences) {
           }
         }
         EXPECT_LT(worst / scale, 1e-5) << "seed " << seed << ", " << name << " trial " << trial << " term " << which
-                                      << " (0 bending, 1 contact, 2 length, 3 crossing side): variable " << at
+                                      << " (0 bending, 1 contact, 2 length, 3 crossing side, 4 anchor): variable " << at
                                       << " of " << x.size() << ", largest gradient " << scale;
       }
     }

@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <sstream>
 #include <string>
@@ -18,6 +20,7 @@
 #include "knitsim/analysis/analysis.hpp"
 #include "knitsim/fabric.hpp"
 #include "knitsim/mechanics/physical.hpp"
+#include "knitsim/mechanics/relax_progress.hpp"
 #include "knitsim/stitch/chart.hpp"
 #include "crossings_check.hpp"
 #include "test_support.hpp"
@@ -145,7 +148,15 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
     std::ostringstream what;
     what << "seed " << seed << ", " << name << ", d " << c.d << ", L "
          << (c.stitchLength ? std::to_string(*c.stitchLength) : std::string("(Table I loop)"));
+    std::optional<ScopedRelaxProgress> trace;
+    if (std::getenv("KNITSIM_DIAG"))
+      trace.emplace([](const RelaxProgress& p) {
+        std::printf("  stage %d%s r %.4f it %d E %.6g g %.3g st %.2e t %.1f\n", p.stage, p.finalStage ? "F" : "",
+                    p.radiusFraction, p.iterations, p.energy, p.gradientNorm, p.maxStretch, p.seconds);
+        std::fflush(stdout);
+      });
     const Fabric fabric(spec);
+    trace.reset();
     const FabricAnalysis before = analyzeFabric(plain);
     const FabricAnalysis a = analyzeFabric(fabric);
     EXPECT_GE(a.clearance.distance, c.d * (1.0 - 1e-3)) << what.str();
@@ -158,6 +169,11 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
           << what.str();
     }
     if (const auto& r = fabric.physicalRelaxation()) {
+      if (std::getenv("KNITSIM_DIAG"))
+        std::printf("DIAG %s: conv %d acc %d grad %g tol %g clr %g stretch %g it %d st %d s %.1f W %g C %g H %g cross %d\n",
+                    what.str().c_str(), r->converged, int(r->accepted), r->gradientNorm, r->gradientTolerance,
+                    r->clearance, r->maxStretch, r->iterations, r->stages, r->seconds, r->repeatWidth,
+                    r->courseSpacing, fabric.loop().loopHeight, r->crossingCount);
       EXPECT_NE(name, "jersey") << "a bare --relax on jersey is the geometric clearing";
       // Truthful: converged is the gradient test, and a feasible state is said to be one.
       EXPECT_EQ(r->converged, r->gradientNorm <= r->gradientTolerance) << what.str();
@@ -170,8 +186,10 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
     }
     // The conventions of docs/patterns.md on the relaxed loops, every pattern here (the
     // relaxation keeps the legs on their side of the heads: RepeatEnergy::side).
-    EXPECT_GT(checkLoopConventions(fabric, what.str()), 0) << what.str();
-    (void)checkFloatsBehind(fabric, what.str());
+    const int loopCrossings = checkLoopConventions(fabric, what.str());
+    EXPECT_GT(loopCrossings, 0) << what.str();
+    const int floatCrossings = checkFloatsBehind(fabric, what.str());
+    if (std::getenv("KNITSIM_DIAG")) std::printf("DIAG crossings checked: loops %d floats %d\n", loopCrossings, floatCrossings);
   }
 }
 
@@ -180,7 +198,6 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
 // held head they pass, or beside it (docs/validation.md section 7).
 std::vector<std::string> quickPatterns() {
   std::vector<std::string> names = builtinPatternNames();
-  std::erase_if(names, [](const std::string& n) { return n == "single-pique" || n == "cross-miss"; });
   return names;
 }
 

@@ -294,8 +294,15 @@ void Fabric::relaxPhysically() {
     // A tuck's loop stretches along its course as it relaxes, and 4 samples a knot span then let
     // a yarn slip between two samples of it (single pique lost its crossings so): twice as many.
     for (int i = 0; i < pattern_.rows(); ++i)
-      for (int j = 0; j < pattern_.columns(); ++j)
-        if (pattern_.stitch(i, j) == StitchType::Tuck) options.samplesPerSpan = 8;
+      for (int j = 0; j < pattern_.columns(); ++j) {
+        const StitchType t = pattern_.stitch(i, j);
+        if (t == StitchType::Tuck) options.samplesPerSpan = 8;
+        // Held loops slide freely without friction and the free relaxation of a chart with tucks
+        // or misses reaches no stationary point and breaks the conventions: a bare --relax there
+        // clears the start, anchored to it (docs/validation.md section 7).
+        if ((t == StitchType::Tuck || t == StitchType::Miss) && spec_.relaxMode == RelaxMode::Clear)
+          options.anchor = 1.0;
+      }
     // A given stitch length is the yarn fed per needle: held to 0.05 % a cell.
     if (spec_.stitchLength) options.maxStretch = 5e-4;
     made->report = relaxPhysical(pattern_, spec_.loop, d, spec_.stitchLength, options);

@@ -12,6 +12,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <cstdlib>
 #include <sstream>
 
 #include "knitsim/errors.hpp"
@@ -135,6 +136,60 @@ std::vector<std::vector<CoursePath>> interlacedStart(const StitchPattern& patter
         moved = true;
       }
       if (!moved) continue;
+      path.curve = interpolatePeriodic(path.dataPoints, path.curve.drift(), path.parameters, 3).curve;
+    }
+  return paths;
+}
+
+// The geometry stage's floats fall from the sinker line as sin(π s)^0.3, with a vertical tangent
+// at the cell corner where they leave a loop: a near-cusp whose bending gradient (2.5e8 in cross
+// miss) is orders above the rest, so that every LBFGS line search from it fails. The physical
+// relaxation starts its floats with a smooth fall instead: the same depth (T + d below the sinker
+// line, behind the legs of any loop held there, a purl's too) reached within kFloatFall of a
+// cell from each end of the run, with zero slope where the float leaves its loops.
+constexpr double kFloatFall = 0.35;
+
+double smoothstep(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+std::vector<std::vector<CoursePath>> smoothFloats(const StitchPattern& pattern, const LoopParameters& loop,
+                                                  std::vector<std::vector<CoursePath>> paths) {
+  for (size_t i = 0; i < paths.size(); ++i)
+    for (CoursePath& path : paths[i]) {
+      // Colourwork floats pass the cell corners one diameter behind (stitch_geometry.cpp): kept.
+      const double z0 = pattern.course(static_cast<long>(i)).colors.size() > 1 ? loop.yarnDiameter : 0.0;
+      const int n = path.columns();
+      bool moved = false;
+      for (int j = 0; j < n; ++j) {
+        if (path.cells[idx(j)] != StitchType::Miss) continue;
+        // The run of misses this cell lies in (cyclic; a course always has a loop).
+        int before = 0, after = 0;
+        while (before < n && path.cells[idx(((j - before - 1) % n + n) % n)] == StitchType::Miss) ++before;
+        while (after < n && path.cells[idx((j + after + 1) % n)] == StitchType::Miss) ++after;
+        const double run = before + after + 1;
+        const double bottom = loop.thickness + loop.yarnDiameter;
+        Vec3* cell = &path.dataPoints[idx(j) * kCellDataPoints];
+        for (int k = 0; k < kCellDataPoints; ++k) {
+          const double along = before + static_cast<double>(k) / kCellDataPoints;  // cells from the run's start
+          const double fall = smoothstep(std::min(along, run - along) / kFloatFall);
+          cell[k].z() = -(z0 + (bottom - z0) * fall);
+        }
+        moved = true;
+      }
+      if (!moved) continue;
+      for (int j = 0; j < n; ++j) {
+        if (path.cells[idx(j)] != StitchType::Miss) continue;
+        const Vec3* cell = &path.dataPoints[idx(j) * kCellDataPoints];
+        // Chord length within the cell again, as the geometry stage parametrises it.
+        const Vec3 next = idx(j + 1) < idx(n) ? cell[kCellDataPoints] : path.dataPoints[0] + path.curve.drift();
+        std::array<double, kCellDataPoints + 1> cum{};
+        for (int k = 0; k < kCellDataPoints; ++k)
+          cum[idx(k) + 1] = cum[idx(k)] + ((k + 1 < kCellDataPoints ? cell[k + 1] : next) - cell[k]).norm();
+        for (int k = 0; k < kCellDataPoints; ++k)
+          path.parameters[idx(j) * kCellDataPoints + idx(k)] = (j + cum[idx(k)] / cum.back()) / n;
+      }
       path.curve = interpolatePeriodic(path.dataPoints, path.curve.drift(), path.parameters, 3).curve;
     }
   return paths;
@@ -325,6 +380,21 @@ double RepeatEnergy::side(const VecX& x, VecX& g, double radius, double stiffnes
     addPoint(g, samples_[idx(q.b)], samples_[idx(q.b)].b0, -n);
     g[wIndex_] -= n.x() * sx;
     g[cIndex_] -= n.y() * q.sy * rows_;
+  }
+  return e;
+}
+
+double RepeatEnergy::anchor(const VecX& x, VecX& g, const VecX& reference, double stiffness) const {
+  if (!(stiffness > 0.0)) return 0.0;
+  std::vector<V3> p, p0;
+  positions(x, p, 0);
+  positions(reference, p0, 0);
+  double e = 0.0;
+  for (size_t i = 0; i < samples_.size(); ++i) {
+    const V3 d = p[i] - p0[i];
+    const double w = stiffness * samples_[i].weight;
+    e += w * d.squaredNorm();
+    addPoint(g, samples_[i], samples_[i].b0, 2.0 * w * d);
   }
   return e;
 }
@@ -698,6 +768,8 @@ struct Objective {
   double bestEnergy = kInf;
   long evaluations = 0;
   double sideStiffness = 0.0;  // the crossing-side term, acting within the floor in xy
+  const VecX* anchorAt = nullptr;  // the anchor's reference (a bare relax on tucks and misses)
+  double anchorStiffness = 0.0;
 
   double operator()(const VecX& x, VecX& g) {
     ++evaluations;
@@ -711,6 +783,7 @@ struct Objective {
     e += energy.bending(x, g);
     e += energy.length(x, g, multipliers, penalty);
     e += energy.side(x, g, floor, sideStiffness);
+    if (anchorAt) e += energy.anchor(x, g, *anchorAt, anchorStiffness);
     if (e < referenceEnergy) reference = x, referenceEnergy = e;
     if (e < bestEnergy) best = x, bestEnergy = e;
     return e;
@@ -826,7 +899,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   LoopParameters startLoop = loop;
   startLoop.yarnDiameter = yarnDiameter;
   const auto geometry = coursePaths(pattern, startLoop);
-  const auto start = interlacedStart(pattern, startLoop, geometry);
+  const auto start = interlacedStart(pattern, startLoop, smoothFloats(pattern, startLoop, geometry));
   // Each cell's yarn: a knit or purl holds L; tucks, misses and held loops their length in the
   // geometry stage (before the interlacing moves their feet) scaled by L over the Table I loop's.
   std::vector<std::vector<double>> targets;
@@ -876,6 +949,15 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   double stiffness = 1e-3 * bend0 / std::max(1, energy.cellCount());
   // A leg half a diameter on the wrong side of a head costs about a cell's start bending energy.
   const double sideStiffness = 4.0 * bend0 / std::max(1, energy.cellCount()) / (0.25 * d * d);
+  // The anchor: every yarn moved by d everywhere costs options.anchor times the start's bending.
+  const VecX anchorAt = x;
+  if (!std::isfinite(options.anchor) || options.anchor < 0.0)
+    throw InvalidInputError("the anchor of the physical relaxation must be finite and at least 0");
+  double anchorOption = options.anchor;
+  if (const char* env = std::getenv("KNITSIM_ANCHOR")) anchorOption = std::atof(env);
+  const double anchorStiffness =
+      anchorOption * bend0 / (std::max(1, energy.yarnCount()) * d * d);
+  report.anchor = anchorOption;
   double rmin = energy.sampledClearance(x, 2.0 * d);
   double floorNow = 0.0;
   int iterations = 0;
@@ -932,6 +1014,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
     floorNow = floor;
     Objective f{energy, floor, activation, stiffness, penalty, 0.3 * floor, multipliers, {}, kInf, {}, kInf, 0};
     f.sideStiffness = sideStiffness;
+    if (anchorStiffness > 0.0) f.anchorAt = &anchorAt, f.anchorStiffness = anchorStiffness;
     const int rounds = finalStage ? 16 : 1;
     double lastStretch = kInf;
     for (int round = 0; round < rounds; ++round) {
@@ -1058,6 +1141,7 @@ nlohmann::json physicalRelaxationToJson(const PhysicalRelaxation& r) {
                         {"gradient_tolerance", r.gradientTolerance},
                         {"converged", r.converged},
                         {"accepted", r.accepted == RelaxAcceptance::Stationary ? "stationary" : "feasible"},
+                        {"anchor", r.anchor},
                         {"repeat_width_mm", r.repeatWidth},
                         {"course_spacing_mm", r.courseSpacing},
                         {"repeat_width_before_mm", r.repeatWidthBefore},

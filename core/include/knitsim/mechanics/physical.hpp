@@ -11,6 +11,9 @@
 //     + Σ k c² max(0, c·floor/2 - σ Δz)²             crossing sides: a knit's (σ = +1) or purl's
 //                                                    (-1) legs against the head it is pulled
 //                                                    through, where they meet in xy (side())
+//     [+ k_a Σ w |X - X_start|²                      only for a bare --relax on a chart with
+//                                                    tucks or misses: an anchor to the start,
+//                                                    PhysicalRelaxOptions::anchor (anchor())]
 // over the control points of every yarn AND the repeat's width and course spacing: the period
 // is free (periodic boundary with zero stress), so the fabric finds its own width and length.
 // At zero external load only the shape matters, so EI = 1 and lengths are in units of the stitch
@@ -68,6 +71,9 @@ struct PhysicalRelaxOptions {
   //! for a bare --relax on a pattern (RelaxMode::Clear), where the aim is yarns that clear.
   bool acceptFeasible = false;
   double feasibleStretch = 1e-3;  //!< the stitch length held to 0.1 % in a feasible state
+  //! An anchor to the start (RepeatEnergy::anchor), for a bare --relax on a chart with tucks or
+  //! misses: every yarn moved by d everywhere costs this times the start's bending energy. 0: off.
+  double anchor = 0.0;
 };
 
 //! What a returned relaxation is: a stationary point of the energy (the gradient test passed), or
@@ -90,6 +96,9 @@ struct PhysicalRelaxation {
   //! holds the lengths and keeps the crossings but failed the gradient test.
   RelaxAcceptance accepted = RelaxAcceptance::Stationary;
   double gradientTolerance = 0.0;  //!< the gradient norm a stationary point must be below
+  //! PhysicalRelaxOptions::anchor as used: above 0, the stationary point is one of the energy with
+  //! the anchor to the start (the yarns cleared near their start), not of the free fabric.
+  double anchor = 0.0;
   double yarnDiameter = 0.0;   //!< d the yarns were cleared for
   double stitchLength = 0.0;   //!< L per knit cell
   double clearanceBefore = 0.0;  //!< smallest sampled centreline distance of the start geometry
@@ -118,7 +127,8 @@ struct PhysicalRelaxation {
                                                const PhysicalRelaxOptions& options = {});
 
 //! {"bending_energy", "contact_energy", "length_energy", "gradient_norm", "gradient_tolerance",
-//! "iterations", "stages", "seconds", "converged", "accepted" ("stationary" or "feasible"), "repeat_width_mm", "course_spacing_mm", "clearance_before_mm",
+//! "iterations", "stages", "seconds", "converged", "accepted" ("stationary" or "feasible"), "anchor",
+//! "repeat_width_mm", "course_spacing_mm", "clearance_before_mm",
 //! "clearance_mm", "max_stretch", "crossings", "stitch_length_mm", "yarn_diameter_mm"}.
 [[nodiscard]] nlohmann::json physicalRelaxationToJson(const PhysicalRelaxation& report);
 
@@ -150,6 +160,10 @@ class RepeatEnergy {
   //! σ = +1 for a knit, -1 for a purl, Δz = z_leg - z_head: zero wherever the legs lie on their
   //! side of the head (docs/patterns.md) at least `radius` from it.
   double side(const Eigen::VectorXd& x, Eigen::VectorXd& g, double radius, double stiffness) const;
+  //! The anchor of a bare --relax on a chart with tucks or misses: k Σ w |X(x) - X(reference)|²
+  //! over the samples (w their quadrature weights: k |Δ|² a yarn moved by Δ everywhere).
+  double anchor(const Eigen::VectorXd& x, Eigen::VectorXd& g, const Eigen::VectorXd& reference,
+                double stiffness) const;
   //! How many leg/head sample pairs the crossing-side term watches.
   [[nodiscard]] int sidePairCount() const noexcept { return static_cast<int>(sides_.size()); }
   //! Σ λ_c g_c + μ/2 g_c² over cells (cell order: yarn by yarn).
