@@ -10,8 +10,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <random>
 #include <sstream>
 #include <string>
@@ -20,7 +18,6 @@
 #include "knitsim/analysis/analysis.hpp"
 #include "knitsim/fabric.hpp"
 #include "knitsim/mechanics/physical.hpp"
-#include "knitsim/mechanics/relax_progress.hpp"
 #include "knitsim/stitch/chart.hpp"
 #include "crossings_check.hpp"
 #include "test_support.hpp"
@@ -128,7 +125,8 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
   };
   std::vector<Case> cases = {{std::nullopt, 0.16}};
   const double L = length(rng), d = diameter(rng);
-  if (test::kOptimizedBuild && (name == "jersey" || name == "rib-1x1" || name == "garter"))
+  if (test::kOptimizedBuild && (name == "jersey" || name == "rib-1x1" || name == "garter" ||
+                                 name == "single-pique" || name == "cross-miss"))
     cases.push_back({L, d});
   for (const Case& c : cases) {
     FabricSpec spec;
@@ -148,15 +146,7 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
     std::ostringstream what;
     what << "seed " << seed << ", " << name << ", d " << c.d << ", L "
          << (c.stitchLength ? std::to_string(*c.stitchLength) : std::string("(Table I loop)"));
-    std::optional<ScopedRelaxProgress> trace;
-    if (std::getenv("KNITSIM_DIAG"))
-      trace.emplace([](const RelaxProgress& p) {
-        std::printf("  stage %d%s r %.4f it %d E %.6g g %.3g st %.2e t %.1f\n", p.stage, p.finalStage ? "F" : "",
-                    p.radiusFraction, p.iterations, p.energy, p.gradientNorm, p.maxStretch, p.seconds);
-        std::fflush(stdout);
-      });
     const Fabric fabric(spec);
-    trace.reset();
     const FabricAnalysis before = analyzeFabric(plain);
     const FabricAnalysis a = analyzeFabric(fabric);
     EXPECT_GE(a.clearance.distance, c.d * (1.0 - 1e-3)) << what.str();
@@ -169,39 +159,27 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
           << what.str();
     }
     if (const auto& r = fabric.physicalRelaxation()) {
-      if (std::getenv("KNITSIM_DIAG"))
-        std::printf("DIAG %s: conv %d acc %d grad %g tol %g clr %g stretch %g it %d st %d s %.1f W %g C %g H %g cross %d\n",
-                    what.str().c_str(), r->converged, int(r->accepted), r->gradientNorm, r->gradientTolerance,
-                    r->clearance, r->maxStretch, r->iterations, r->stages, r->seconds, r->repeatWidth,
-                    r->courseSpacing, fabric.loop().loopHeight, r->crossingCount);
       EXPECT_NE(name, "jersey") << "a bare --relax on jersey is the geometric clearing";
       // Truthful: converged is the gradient test, and a feasible state is said to be one.
       EXPECT_EQ(r->converged, r->gradientNorm <= r->gradientTolerance) << what.str();
       EXPECT_EQ(r->accepted == RelaxAcceptance::Stationary, r->converged) << what.str();
       EXPECT_LE(r->maxStretch, r->converged ? 5e-3 : 1e-3) << what.str();
       EXPECT_GE(r->clearance, c.d * (1.0 - 1e-3)) << what.str();
+      // Anchored to the start exactly on the charts with tucks or misses, and it says so.
+      EXPECT_EQ(r->anchor > 0.0, name == "single-pique" || name == "cross-miss") << what.str();
     } else {
       EXPECT_EQ(name, "jersey");
       ASSERT_TRUE(fabric.relaxation()) << what.str();
     }
-    // The conventions of docs/patterns.md on the relaxed loops, every pattern here (the
-    // relaxation keeps the legs on their side of the heads: RepeatEnergy::side).
-    const int loopCrossings = checkLoopConventions(fabric, what.str());
-    EXPECT_GT(loopCrossings, 0) << what.str();
-    const int floatCrossings = checkFloatsBehind(fabric, what.str());
-    if (std::getenv("KNITSIM_DIAG")) std::printf("DIAG crossings checked: loops %d floats %d\n", loopCrossings, floatCrossings);
+    // The conventions of docs/patterns.md on the relaxed loops, every built-in pattern (the
+    // relaxation keeps the legs on their side of the heads, RepeatEnergy::side; on charts with
+    // tucks or misses its anchor to the start, RepeatEnergy::anchor, keeps the held loops there).
+    EXPECT_GT(checkLoopConventions(fabric, what.str()), 0) << what.str();
+    (void)checkFloatsBehind(fabric, what.str());
   }
 }
 
-// Every built-in but single pique and cross miss: their bare relax takes 45 to 55 s of CPU time
-// on the shared 2-core machine, and their relaxed fabrics still put some knit legs behind the
-// held head they pass, or beside it (docs/validation.md section 7).
-std::vector<std::string> quickPatterns() {
-  std::vector<std::string> names = builtinPatternNames();
-  return names;
-}
-
-INSTANTIATE_TEST_SUITE_P(Builtins, BareRelax, ::testing::ValuesIn(quickPatterns()),
+INSTANTIATE_TEST_SUITE_P(Builtins, BareRelax, ::testing::ValuesIn(builtinPatternNames()),
                          [](const ::testing::TestParamInfo<std::string>& param) {
                            std::string s = param.param;
                            std::replace(s.begin(), s.end(), '-', '_');

@@ -81,6 +81,9 @@ void writePhysicalRelaxation(std::ostream& out, const PhysicalRelaxation& r, con
   if (r.accepted == RelaxAcceptance::Feasible)
     row(out, "  accepted", "feasible", "not a stationary point: clear of d, every cell's length held to "
                                       "0.1 %, crossings kept");
+  if (r.anchor > 0.0)
+    row(out, "  anchored", fixed(r.anchor, 3), "to the start (bare --relax, tucks or misses): W and C stay "
+                                              "near the chart's");
   row(out, "  relaxed W", fixed(a.loop.loopWidth, 6), "mm (was " + fixed(r.repeatWidthBefore / (a.structure.repeatWales > 0 ? a.structure.repeatWales : 1), 6) + ")");
   row(out, "  relaxed C", fixed(a.loop.courseSpacing, 6), "mm (was " + fixed(r.courseSpacingBefore, 6) + ")");
   row(out, "  clearance", fixed(r.clearance, 6), "mm (d = " + fixed(r.yarnDiameter, 6) + ")");

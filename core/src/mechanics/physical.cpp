@@ -12,7 +12,6 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
-#include <cstdlib>
 #include <sstream>
 
 #include "knitsim/errors.hpp"
@@ -953,11 +952,8 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   const VecX anchorAt = x;
   if (!std::isfinite(options.anchor) || options.anchor < 0.0)
     throw InvalidInputError("the anchor of the physical relaxation must be finite and at least 0");
-  double anchorOption = options.anchor;
-  if (const char* env = std::getenv("KNITSIM_ANCHOR")) anchorOption = std::atof(env);
-  const double anchorStiffness =
-      anchorOption * bend0 / (std::max(1, energy.yarnCount()) * d * d);
-  report.anchor = anchorOption;
+  const double anchorStiffness = options.anchor * bend0 / (std::max(1, energy.yarnCount()) * d * d);
+  report.anchor = options.anchor;
   double rmin = energy.sampledClearance(x, 2.0 * d);
   double floorNow = 0.0;
   int iterations = 0;
