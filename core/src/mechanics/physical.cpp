@@ -900,7 +900,8 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   const auto geometry = coursePaths(pattern, startLoop);
   const auto start = interlacedStart(pattern, startLoop, smoothFloats(pattern, startLoop, geometry));
   // Each cell's yarn: a knit or purl holds L; tucks, misses and held loops their length in the
-  // geometry stage (before the interlacing moves their feet) scaled by L over the Table I loop's.
+  // geometry stage (before the interlacing moves their feet and the floats are smoothed) scaled by
+  // L over the Table I loop's.
   std::vector<std::vector<double>> targets;
   for (const auto& row : geometry)
     for (const CoursePath& path : row) {
