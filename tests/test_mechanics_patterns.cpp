@@ -125,7 +125,8 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
   };
   std::vector<Case> cases = {{std::nullopt, 0.16}};
   const double L = length(rng), d = diameter(rng);
-  if (test::kOptimizedBuild && (name == "jersey" || name == "rib-1x1" || name == "garter"))
+  if (test::kOptimizedBuild && (name == "jersey" || name == "rib-1x1" || name == "garter" ||
+                                 name == "single-pique" || name == "cross-miss"))
     cases.push_back({L, d});
   for (const Case& c : cases) {
     FabricSpec spec;
@@ -164,27 +165,21 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
       EXPECT_EQ(r->accepted == RelaxAcceptance::Stationary, r->converged) << what.str();
       EXPECT_LE(r->maxStretch, r->converged ? 5e-3 : 1e-3) << what.str();
       EXPECT_GE(r->clearance, c.d * (1.0 - 1e-3)) << what.str();
+      // Anchored to the start exactly on the charts with tucks or misses, and it says so.
+      EXPECT_EQ(r->anchor > 0.0, name == "single-pique" || name == "cross-miss") << what.str();
     } else {
       EXPECT_EQ(name, "jersey");
       ASSERT_TRUE(fabric.relaxation()) << what.str();
     }
-    // The conventions of docs/patterns.md on the relaxed loops, every pattern here (the
-    // relaxation keeps the legs on their side of the heads: RepeatEnergy::side).
+    // The conventions of docs/patterns.md on the relaxed loops, every built-in pattern (the
+    // relaxation keeps the legs on their side of the heads, RepeatEnergy::side; on charts with
+    // tucks or misses its anchor to the start, RepeatEnergy::anchor, keeps the held loops there).
     EXPECT_GT(checkLoopConventions(fabric, what.str()), 0) << what.str();
     (void)checkFloatsBehind(fabric, what.str());
   }
 }
 
-// Every built-in but single pique and cross miss: their bare relax takes 45 to 55 s of CPU time
-// on the shared 2-core machine, and their relaxed fabrics still put some knit legs behind the
-// held head they pass, or beside it (docs/validation.md section 7).
-std::vector<std::string> quickPatterns() {
-  std::vector<std::string> names = builtinPatternNames();
-  std::erase_if(names, [](const std::string& n) { return n == "single-pique" || n == "cross-miss"; });
-  return names;
-}
-
-INSTANTIATE_TEST_SUITE_P(Builtins, BareRelax, ::testing::ValuesIn(quickPatterns()),
+INSTANTIATE_TEST_SUITE_P(Builtins, BareRelax, ::testing::ValuesIn(builtinPatternNames()),
                          [](const ::testing::TestParamInfo<std::string>& param) {
                            std::string s = param.param;
                            std::replace(s.begin(), s.end(), '-', '_');
