@@ -23,6 +23,8 @@
 #include <random>
 #include <sstream>
 
+#include "knitsim/analysis/analysis.hpp"
+#include "knitsim/analysis/structure.hpp"
 #include "knitsim/errors.hpp"
 #include "knitsim/fabric.hpp"
 #include "knitsim/machine/machine_settings.hpp"
@@ -44,11 +46,9 @@ using test::kOptimizedBuild;
 using test::testSeed;
 
 // The least centreline distance kept, as a fraction of d (the single-layer jersey keeps 0.9·d,
-// the chart patterns 0.74·d): decreases and eyelets keep kClearanceFraction; a 2×2 cable leans its
-// loops two pitches within one loop's height, and its loops only keep their centrelines apart
-// (kCableClearanceFraction; docs/knitout.md says so).
+// the chart patterns 0.74·d): decreases, eyelets and 2×2 cables keep kClearanceFraction at the
+// stitch lengths of these tests (docs/knitout.md gives the measured figures).
 constexpr double kClearanceFraction = 0.3;
-constexpr double kCableClearanceFraction = 0.1;
 
 const fs::path kData = fs::path(KNITSIM_SOURCE_DIR) / "tests" / "data" / "knitout";
 
@@ -193,10 +193,11 @@ std::vector<Crossing> apartCrossings(const Stretch& a, const Stretch& b) {
 }
 
 // The least distance between centrelines of different courses, and between parts of one course
-// more than half a cell apart along it, as a lower bound over cells up to 4 wales apart (a cable's
+// more than half a cell apart along it, as a lower bound over cells up to `wales` apart (a cable's
 // loop spans three): coarse samples pick the pairs that may come within `floor`, fine samples
 // bound them from below (a point of the curve is within half a step of a sample).
-double clearance(const Fabric& f, double floor, std::string* where = nullptr) {
+double clearance(const Fabric& f, double floor, std::string* where = nullptr, int wales = 4,
+                 double* sampled = nullptr) {
   const int n = f.wales();
   const auto samples = [&](int course, int cell, int count, double& step) {
     std::vector<Vec3> points;
@@ -207,15 +208,22 @@ double clearance(const Fabric& f, double floor, std::string* where = nullptr) {
     return points;
   };
   // Same yarn: pairs closer than half a cell along it are one stretch of yarn, not two.
-  const auto least = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b, int offset, bool same) {
+  // The least distance and where along the two cells it is (fractions of a cell).
+  struct Least {
     double d = std::numeric_limits<double>::infinity();
+    double ua = 0.0, ub = 0.0;
+  };
+  const auto least = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b, int offset, bool same) {
+    Least l;
     const int na = static_cast<int>(a.size()) - 1, nb = static_cast<int>(b.size()) - 1;
     for (int i = 0; i <= na; ++i)
       for (int j = 0; j <= nb; ++j) {
-        if (same && std::abs(offset + static_cast<double>(j) / nb - static_cast<double>(i) / na) < 0.5) continue;
-        d = std::min(d, (a[static_cast<size_t>(i)] - b[static_cast<size_t>(j)]).norm());
+        const double ua = static_cast<double>(i) / na, ub = static_cast<double>(j) / nb;
+        if (same && std::abs(offset + ub - ua) < 0.5) continue;
+        const double d = (a[static_cast<size_t>(i)] - b[static_cast<size_t>(j)]).norm();
+        if (d < l.d) l = {d, ua, ub};
       }
-    return d;
+    return l;
   };
   constexpr int kCoarse = 24, kFine = 240;
   double coarseStep = 0.0;
@@ -227,19 +235,32 @@ double clearance(const Fabric& f, double floor, std::string* where = nullptr) {
   for (int i = 0; i < f.courses(); ++i)
     for (int j = i; j < f.courses() && (j - i) * f.loop().courseSpacing <= reach; ++j)
       for (int a = 0; a < n; ++a)
-        for (int b = std::max(0, a - 4); b <= std::min(n - 1, a + 4); ++b) {
+        for (int b = std::max(0, a - wales); b <= std::min(n - 1, a + wales); ++b) {
           const bool same = i == j;
           if (same && b < a) continue;
           const double d = least(coarse[static_cast<size_t>(i)][static_cast<size_t>(a)],
-                                 coarse[static_cast<size_t>(j)][static_cast<size_t>(b)], b - a, same);
+                                 coarse[static_cast<size_t>(j)][static_cast<size_t>(b)], b - a, same).d;
           if (d - 2.0 * coarseStep >= std::min(best, floor)) continue;
           double fineStep = 0.0;
           const auto pa = samples(i, a, kFine, fineStep);
           const auto pb = samples(j, b, kFine, fineStep);
-          const double bound = least(pa, pb, b - a, same) - fineStep;
-          if (bound < best && where)
-            *where = "course " + std::to_string(i) + " wale " + std::to_string(a) + " and course " +
-                     std::to_string(j) + " wale " + std::to_string(b);
+          const Least fine = least(pa, pb, b - a, same);
+          const double bound = fine.d - fineStep;
+          if (sampled && fine.d < *sampled) *sampled = fine.d;
+          if (bound < best && where) {
+            std::ostringstream o;
+            const auto at = [&](int course, double u) {
+              const Vec3 p = f.coursePoint(course, u);
+              std::ostringstream q;
+              q << " (u " << u << ", x " << p.x() / f.loop().loopWidth << " W, y "
+                << (p.y() - course * f.loop().courseSpacing) / f.loop().loopHeight << " H, z "
+                << p.z() / f.loop().yarnDiameter << " d)";
+              return q.str();
+            };
+            o << "course " << i << " wale " << a << at(i, a + fine.ua) << " and course " << j << " wale " << b
+              << at(j, b + fine.ub);
+            *where = o.str();
+          }
           best = std::min(best, bound);
         }
   return best;
@@ -338,7 +359,7 @@ void checkSwatch(const Fabric& f, const Swatch& s, const std::string& what) {
   for (const Decrease& d : s.decreases) checkDecrease(f, d, what);
   test::checkCoursesC2(f, what);
   const double d = f.loop().yarnDiameter;
-  const double fraction = s.cables.empty() ? kClearanceFraction : kCableClearanceFraction;
+  const double fraction = kClearanceFraction;
   std::string where;
   const double gap = clearance(f, fraction * d, &where);
   if (std::getenv("KNITSIM_MOVES_CLEARANCE")) std::cout << what << ": clearance " << gap / d << " d at " << where << "\n";
@@ -479,6 +500,27 @@ TEST(KnitoutMoves, LaceExampleIsDrawnWithItsHoles) {
   const double gap = clearance(f, kClearanceFraction * f.loop().yarnDiameter, &where);
   if (std::getenv("KNITSIM_MOVES_CLEARANCE")) std::cout << "gen-lace.k: clearance " << gap / f.loop().yarnDiameter << " d at " << where << "\n";
   EXPECT_GE(gap, kClearanceFraction * f.loop().yarnDiameter) << "gen-lace.k: " << where;
+}
+
+TEST(KnitoutMoves, AnalyzeFindsTheClosestPairOfLoopsMovedFar) {
+  // A loop moved three pitches onto a stack and a cable beside it: knitsim analyze's clearance
+  // (patternClearance) must compare cells as far apart as the loops lean, not only two wales.
+  TempDir dir;
+  const Swatch s{14, 6, {{3, 9, true}}, {{3, 3, 3, false}}};
+  const fs::path program = dir.path() / "far.k";
+  std::ofstream(program) << programOf(s);
+  const Fabric f = knitoutFabric(program);
+  ASSERT_EQ(f.spec().loopMoves->at(2, 2).shift, 3) << describe(s);
+  double sampled = std::numeric_limits<double>::infinity();
+  std::string where;
+  const double bound = clearance(f, std::numeric_limits<double>::infinity(), &where, 6, &sampled);
+  const Clearance c = patternClearance(f);
+  if (std::getenv("KNITSIM_MOVES_CLEARANCE"))
+    std::cout << "far.k: clearance " << bound / f.loop().yarnDiameter << " d at " << where << "; analyze "
+              << c.distance / f.loop().yarnDiameter << " d at wales " << c.a.wale << " and " << c.b.wale << "\n";
+  // The true least distance lies between the lower bound and every sampled pair's distance.
+  EXPECT_GE(c.distance, bound) << where;
+  EXPECT_LE(c.distance, sampled + 1e-9) << "the closest pair: " << where;
 }
 
 TEST(KnitoutMoves, RelaxIsRefused) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -147,6 +148,14 @@ Clearance patternClearance(const Fabric& fabric) {
   const long reach = static_cast<long>(std::ceil((loop.loopHeight + kMaxHeldCourses * loop.courseSpacing +
                                                   2.0 * loop.thickness) / loop.courseSpacing)) + 1;
   const long courseReach = std::min<long>(reach, 64);
+  // Neighbours up to two wales away reach any loop of a chart; a loop a program moved leans its
+  // head |shift| pitches further over, so its closest yarn may be that much further away.
+  long waleReach = 2;
+  if (const auto& moves = fabric.spec().loopMoves) {
+    int farthest = 0;
+    for (const CellMove& m : moves->cells) farthest = std::max(farthest, std::abs(m.shift));
+    waleReach += farthest;
+  }
 
   Clearance best;
   best.distance = std::numeric_limits<double>::infinity();
@@ -164,7 +173,7 @@ Clearance patternClearance(const Fabric& fabric) {
         const Piece a = piece(r, sa, c);
         for (long k = r - courseReach; k <= r + courseReach; ++k) {
           for (int sb = 0; sb < slotsOf(k); ++sb) {
-            for (long e = c - 2; e <= c + 2; ++e) {
+            for (long e = c - waleReach; e <= c + waleReach; ++e) {
               const bool sameYarn = k == r && sb == sa;
               if (sameYarn && e < c) continue;  // each same-yarn pair once
               const Piece b = piece(k, sb, e);

@@ -23,25 +23,73 @@ double smoothstep(double t) {
 
 }  // namespace
 
+namespace {
+
+// A cable's loop (moved across others, not onto a stack): drawn so that its yarn keeps clear of
+// its own legs, of the loop beside it leaning the same way and of the pair it crosses.
+// - The lean is mostly linear in height (a smoothstep alone leans twice as steeply at its middle,
+//   where the two legs of a loop leaning two pitches come within 0.1·d), from just below where
+//   the legs leave the parent's head up to P3 and P5; the leading leg (on the side the loop leans
+//   to) starts a little earlier and the trailing one a little later, so that the trailing leg
+//   does not pass just above the lower part of the leading one.
+// - Its legs part in z while they lean: the leading leg forward, the trailing one back, so that
+//   the parallel legs of one loop, and of two loops leaning side by side, alternate in depth.
+//   The leading leg passes the foot of the loop above in front of it, the trailing one the
+//   course above's sinker loop (which lies near z = 0) still well in front of it.
+// - The front group rises over the rear one while they overlap; both come back to the knit's z
+//   at the head, which the loop above passes in front of.
+// - Its head is a little narrower (the legs come in a little), leaving room beside it.
+constexpr double kCableLeaveBelow = 0.066;  // the lean's start below the parent's head, of H
+constexpr double kCableLegLead = 0.03;      // how much earlier (later) the leading (trailing) leg leans, of H
+constexpr double kCableLinear = 0.6;        // the linear share of the lean (the rest a smoothstep)
+constexpr double kCableRiseIn = 0.07;       // the z offsets come in over this height, of H
+constexpr double kCableRiseOut = 0.73;      // and go out from this height
+constexpr double kCableRiseGone = 0.975;    // to this one (Table I's head is P12, P4, P13 at 0.923, 1)
+constexpr double kCableFrontRise = 2.1;     // the front group over the rear one, in d
+constexpr double kCableLegApart = 0.44;     // each leg forward or back, in d
+constexpr double kCableNarrowing = 0.05;    // of the head's width per two pitches of lean
+
+void moveCablePoint(Vec3& p, double fx, double fy, const CellMove& move, const LoopParameters& loop,
+                    int side, double leave, double done) {
+  const double w = loop.loopWidth, d = loop.yarnDiameter;
+  const bool leading = (fx < 0.5) == (move.shift < 0);
+  const double start = leave + (leading ? -kCableLegLead : kCableLegLead);
+  const double t = std::clamp((fy - start) / (done - start), 0.0, 1.0);
+  const double lean = (1.0 - kCableLinear) * smoothstep(t) + kCableLinear * t;
+  const double over = smoothstep((fy - leave) / kCableRiseIn) *
+                      (1.0 - smoothstep((fy - kCableRiseOut) / (kCableRiseGone - kCableRiseOut)));
+  p.x() += move.shift * w * lean - kCableNarrowing * (fx - 0.5) * w * lean * std::abs(move.shift) / 2.0;
+  p.z() += side * d * over * ((leading ? kCableLegApart : -kCableLegApart) + (move.rank == 0 ? kCableFrontRise : 0.0));
+}
+
+}  // namespace
+
 void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
                     const LoopParameters& loop, int side) {
   if (move.shift == 0 && move.ranks <= 1) return;
+  const bool cable = move.shift != 0 && move.ranks > 1 && !move.stacked;
   // The legs cross the parent's head up to (H - C)/H of the loop's height: the lean starts a little
   // below (its first tenth hardly moves them) and is done at about P3 and P5 (0.7874), where the
-  // loop above meets the head. Over a longer height a loop leaning two pitches keeps clearer of
-  // its own lower legs and of its neighbours.
-  const double leave = std::clamp((loop.loopHeight - loop.courseSpacing) / loop.loopHeight - 0.08, 0.0, 0.6);
+  // loop above meets the head.
+  const double leave = std::clamp((loop.loopHeight - loop.courseSpacing) / loop.loopHeight -
+                                      (cable ? kCableLeaveBelow : 0.08),
+                                  0.0, 0.6);
   const double done = leave + 0.7 * (1.0 - leave);
   const double d = loop.yarnDiameter;
   for (int k = 0; k < kCellDataPoints; ++k) {
+    const double fx = kTableI[idx(kPathOrder[idx(k)])][0];
     const double fy = kTableI[idx(kPathOrder[idx(k)])][1];
-    const double lean = smoothstep((fy - leave) / (done - leave));
     Vec3& p = points[idx(k)];
+    if (cable) {
+      moveCablePoint(p, fx, fy, move, loop, side, leave, done);
+      continue;
+    }
+    const double lean = smoothstep((fy - leave) / (done - leave));
     p.x() += move.shift * loop.loopWidth * lean;
     // Loops leaning over others overlap them from early in the lean to late in it: a plateau.
     const double over = std::min(1.0, 6.0 * lean * (1.0 - lean));
-    // Of two loops leaning side by side (a cable's pair) the second lies half a diameter further
-    // out (front or back) than the first, or their parallel legs would touch.
+    // Of two loops leaning side by side the second lies half a diameter further out (front or
+    // back) than the first, or their parallel legs would touch.
     if (move.abreast > 1 && move.alongside % 2 == 1) p.z() += (move.rank == 0 ? 0.5 : -0.5) * side * d * over;
     if (move.ranks <= 1) continue;
     if (move.stacked) {
@@ -49,7 +97,8 @@ void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& m
       const double back = smoothstep((fy - leave) / (0.5 * (done - leave)));
       if (move.rank > 0) p.z() = (1.0 - back) * p.z() - back * side * move.rank * d;
     } else if (move.rank == 0) {
-      // The cable's front loops rise where they pass over the others, which keep the knit's z.
+      // Loops crossing others without a shift of their own: the front ones rise where they pass
+      // over the others.
       p.z() += 1.5 * side * d * over;
     }
   }

@@ -21,11 +21,12 @@
 //   floating yarn passes a cell corner a yarn diameter behind the yarn knitting there.
 // - A loop a program moves to another needle (knitsim/stitch/loop_moves.hpp) keeps its legs on
 //   its own sinkers up to where they pass through its parent's head, then leans: its upper legs and
-//   head go over to the destination needle (moveLoopPoints). Where moved loops cross (a cable) the
-//   ones in front rise by 1.5·d over the others while they overlap and meet their heads at the
-//   knit's z; in a stack (a decrease) the loops behind the first sink to rank·d behind the fabric
-//   plane from halfway through the lean up to their heads, so the loop above passes in front of
-//   every head.
+//   head go over to the destination needle (moveLoopPoints). Where moved loops cross (a cable)
+//   they lean mostly linearly in height, their leading legs forward and trailing legs back by
+//   0.44·d, the group in front 2.1·d over the other while they overlap, all back to the knit's z
+//   at their heads; in a stack (a decrease) the loops behind the first sink to rank·d behind the
+//   fabric plane from halfway through the lean up to their heads, so the loop above passes in
+//   front of every head.
 
 #include <array>
 #include <vector>
