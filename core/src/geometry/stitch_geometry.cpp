@@ -26,28 +26,32 @@ double smoothstep(double t) {
 namespace {
 
 // A cable's loop (moved across others, not onto a stack): drawn so that its yarn keeps clear of
-// its own legs, of the loop beside it leaning the same way and of the pair it crosses.
+// its own legs, of the loop beside it leaning the same way, of the group it crosses and of the
+// course above (docs/knitout.md gives the clearances).
 // - The lean is mostly linear in height (a smoothstep alone leans twice as steeply at its middle,
-//   where the two legs of a loop leaning two pitches come within 0.1·d), from just below where
+//   where the two legs of a loop leaning two pitches came within 0.12·d), from just below where
 //   the legs leave the parent's head up to P3 and P5; the leading leg (on the side the loop leans
 //   to) starts a little earlier and the trailing one a little later, so that the trailing leg
-//   does not pass just above the lower part of the leading one.
-// - Its legs part in z while they lean: the leading leg forward, the trailing one back, so that
-//   the parallel legs of one loop, and of two loops leaning side by side, alternate in depth.
-//   The leading leg passes the foot of the loop above in front of it, the trailing one the
-//   course above's sinker loop (which lies near z = 0) still well in front of it.
-// - The front group rises over the rear one while they overlap; both come back to the knit's z
-//   at the head, which the loop above passes in front of.
-// - Its head is a little narrower (the legs come in a little), leaving room beside it.
+//   does not pass just above the lower part of the leading one. Its head is a little narrower.
+// - Its legs part in z while they lean, the leading leg forward and the trailing one back, so that
+//   the parallel legs of one loop, and of two loops leaning side by side, alternate in depth. The
+//   rear group's trailing legs come back to the knit's z before they pass over the feet of the
+//   course above (which lie near z = 0), and of two loops leaning side by side the one behind in
+//   the lean comes forward near its head, where its leading leg meets the other's trailing leg.
+// - The front group rises over the rear one while they overlap; everything comes back to the
+//   knit's z at the head, which the loop above passes in front of.
 constexpr double kCableLeaveBelow = 0.066;  // the lean's start below the parent's head, of H
 constexpr double kCableLegLead = 0.03;      // how much earlier (later) the leading (trailing) leg leans, of H
 constexpr double kCableLinear = 0.6;        // the linear share of the lean (the rest a smoothstep)
-constexpr double kCableRiseIn = 0.07;       // the z offsets come in over this height, of H
-constexpr double kCableRiseOut = 0.73;      // and go out from this height
-constexpr double kCableRiseGone = 0.975;    // to this one (Table I's head is P12, P4, P13 at 0.923, 1)
+constexpr double kCableNarrowing = 0.05;    // of the head's width per two pitches of lean
+constexpr double kCableDepthIn = 0.07;      // the z offsets come in over this height above the start, of H
+constexpr double kCableDepthOut = 0.73;     // and go out from this height
+constexpr double kCableDepthGone = 0.975;   // to this one (Table I's head is P12, P4, P13: 0.923, 1)
+constexpr double kCableTop = 0.6;           // the top of the lean, where the course above's feet begin
+constexpr double kCableTopIn = 0.1;         // over which the top's offsets come in (or go out)
 constexpr double kCableFrontRise = 2.1;     // the front group over the rear one, in d
 constexpr double kCableLegApart = 0.44;     // each leg forward or back, in d
-constexpr double kCableNarrowing = 0.05;    // of the head's width per two pitches of lean
+constexpr double kCableBehindForward = 1.0; // the loop behind in the lean near its head, in d
 
 void moveCablePoint(Vec3& p, double fx, double fy, const CellMove& move, const LoopParameters& loop,
                     int side, double leave, double done) {
@@ -56,10 +60,16 @@ void moveCablePoint(Vec3& p, double fx, double fy, const CellMove& move, const L
   const double start = leave + (leading ? -kCableLegLead : kCableLegLead);
   const double t = std::clamp((fy - start) / (done - start), 0.0, 1.0);
   const double lean = (1.0 - kCableLinear) * smoothstep(t) + kCableLinear * t;
-  const double over = smoothstep((fy - leave) / kCableRiseIn) *
-                      (1.0 - smoothstep((fy - kCableRiseOut) / (kCableRiseGone - kCableRiseOut)));
   p.x() += move.shift * w * lean - kCableNarrowing * (fx - 0.5) * w * lean * std::abs(move.shift) / 2.0;
-  p.z() += side * d * over * ((leading ? kCableLegApart : -kCableLegApart) + (move.rank == 0 ? kCableFrontRise : 0.0));
+
+  const double gone = smoothstep((fy - kCableDepthOut) / (kCableDepthGone - kCableDepthOut));
+  const double over = smoothstep((fy - leave) / kCableDepthIn) * (1.0 - gone);
+  const double top = smoothstep((fy - kCableTop) / kCableTopIn);
+  double z = move.rank == 0 ? kCableFrontRise * over : 0.0;
+  z += leading ? kCableLegApart * over : -kCableLegApart * over * (move.rank > 0 ? 1.0 - top : 1.0);
+  const int behind = move.shift > 0 ? move.alongside : move.abreast - 1 - move.alongside;
+  if (move.abreast > 1 && behind % 2 == 0) z += kCableBehindForward * top * (1.0 - gone);
+  p.z() += side * d * z;
 }
 
 }  // namespace
