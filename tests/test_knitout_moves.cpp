@@ -46,9 +46,11 @@ using test::kOptimizedBuild;
 using test::testSeed;
 
 // The least centreline distance kept, as a fraction of d (the single-layer jersey keeps 0.9·d,
-// the chart patterns 0.74·d): decreases, eyelets and 2×2 cables keep kClearanceFraction at the
-// stitch lengths of these tests (docs/knitout.md gives the measured figures).
+// the chart patterns 0.74·d): decreases, eyelets and the random swatches keep kClearanceFraction
+// at the stitch lengths of these tests, the hand-written 2×2 cables kCableClearanceFraction
+// (docs/knitout.md gives the measured figures).
 constexpr double kClearanceFraction = 0.3;
+constexpr double kCableClearanceFraction = 0.45;
 
 const fs::path kData = fs::path(KNITSIM_SOURCE_DIR) / "tests" / "data" / "knitout";
 
@@ -353,13 +355,13 @@ void checkLegsThroughHeads(const Fabric& f, const std::string& what) {
     }
 }
 
-void checkSwatch(const Fabric& f, const Swatch& s, const std::string& what) {
+void checkSwatch(const Fabric& f, const Swatch& s, const std::string& what,
+                 double fraction = kClearanceFraction) {
   checkLegsThroughHeads(f, what);
   for (const Cable& cb : s.cables) checkCable(f, cb, what);
   for (const Decrease& d : s.decreases) checkDecrease(f, d, what);
   test::checkCoursesC2(f, what);
   const double d = f.loop().yarnDiameter;
-  const double fraction = kClearanceFraction;
   std::string where;
   const double gap = clearance(f, fraction * d, &where);
   if (std::getenv("KNITSIM_MOVES_CLEARANCE")) std::cout << what << ": clearance " << gap / d << " d at " << where << "\n";
@@ -422,7 +424,7 @@ TEST(KnitoutMoves, HandWrittenProgramsCrossStackAndLeaveHoles) {
     const Fabric f = knitoutFabric(kData / name);
     ASSERT_EQ(f.courses(), s.courses) << name;
     ASSERT_EQ(f.wales(), s.needles) << name;
-    checkSwatch(f, s, name);
+    checkSwatch(f, s, name, s.cables.empty() ? kClearanceFraction : kCableClearanceFraction);
   }
   // Twice f5 onto f4 and f6 onto f7 (body courses 2 and 6), then f5 and f6 knitted empty.
   const Fabric eyelet = knitoutFabric(kData / "eyelet.k");

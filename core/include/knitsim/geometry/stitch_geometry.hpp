@@ -23,8 +23,9 @@
 //   its own sinkers up to where they pass through its parent's head, then leans: its upper legs and
 //   head go over to the destination needle (moveLoopPoints). Where moved loops cross (a cable)
 //   they lean mostly linearly in height, their leading legs forward and trailing legs back by
-//   0.44·d, the group in front 2.1·d over the other while they overlap, all back to the knit's z
-//   at their heads; in a stack (a decrease) the loops behind the first sink to rank·d behind the
+//   0.44·d, the group in front 2.1·d over the other while they overlap (near the heads the rear
+//   group's trailing legs come back, and of a pair the loop behind in the lean comes forward), all
+//   back to the knit's z at their heads; in a stack (a decrease) the loops behind the first sink to rank·d behind the
 //   fabric plane from halfway through the lean up to their heads, so the loop above passes in
 //   front of every head.
 
