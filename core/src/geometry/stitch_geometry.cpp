@@ -23,25 +23,83 @@ double smoothstep(double t) {
 
 }  // namespace
 
+namespace {
+
+// A cable's loop (moved across others, not onto a stack): drawn so that its yarn keeps clear of
+// its own legs, of the loop beside it leaning the same way, of the group it crosses and of the
+// course above (docs/knitout.md gives the clearances).
+// - The lean is mostly linear in height (a smoothstep alone leans twice as steeply at its middle,
+//   where the two legs of a loop leaning two pitches came within 0.12·d), from just below where
+//   the legs leave the parent's head up to P3 and P5; the leading leg (on the side the loop leans
+//   to) starts a little earlier and the trailing one a little later, so that the trailing leg
+//   does not pass just above the lower part of the leading one. Its head is a little narrower.
+// - Its legs part in z while they lean, the leading leg forward and the trailing one back, so that
+//   the parallel legs of one loop, and of two loops leaning side by side, alternate in depth. The
+//   rear group's trailing legs come back to the knit's z before they pass over the feet of the
+//   course above (which lie near z = 0), and of two loops leaning side by side the one behind in
+//   the lean comes forward near its head, where its leading leg meets the other's trailing leg.
+// - The front group rises over the rear one while they overlap; everything comes back to the
+//   knit's z at the head, which the loop above passes in front of.
+constexpr double kCableLeaveBelow = 0.066;  // the lean's start below the parent's head, of H
+constexpr double kCableLegLead = 0.03;      // how much earlier (later) the leading (trailing) leg leans, of H
+constexpr double kCableLinear = 0.6;        // the linear share of the lean (the rest a smoothstep)
+constexpr double kCableNarrowing = 0.05;    // of the head's width per two pitches of lean
+constexpr double kCableDepthIn = 0.07;      // the z offsets come in over this height above the start, of H
+constexpr double kCableDepthOut = 0.73;     // and go out from this height
+constexpr double kCableDepthGone = 0.975;   // to this one (Table I's head is P12, P4, P13: 0.923, 1)
+constexpr double kCableTop = 0.6;           // the top of the lean, where the course above's feet begin
+constexpr double kCableTopIn = 0.1;         // over which the top's offsets come in (or go out)
+constexpr double kCableFrontRise = 2.1;     // the front group over the rear one, in d
+constexpr double kCableLegApart = 0.44;     // each leg forward or back, in d
+constexpr double kCableBehindForward = 1.0; // the loop behind in the lean near its head, in d
+
+void moveCablePoint(Vec3& p, double fx, double fy, const CellMove& move, const LoopParameters& loop,
+                    int side, double leave, double done) {
+  const double w = loop.loopWidth, d = loop.yarnDiameter;
+  const bool leading = (fx < 0.5) == (move.shift < 0);
+  const double start = leave + (leading ? -kCableLegLead : kCableLegLead);
+  const double t = std::clamp((fy - start) / (done - start), 0.0, 1.0);
+  const double lean = (1.0 - kCableLinear) * smoothstep(t) + kCableLinear * t;
+  p.x() += move.shift * w * lean - kCableNarrowing * (fx - 0.5) * w * lean * std::abs(move.shift) / 2.0;
+
+  const double gone = smoothstep((fy - kCableDepthOut) / (kCableDepthGone - kCableDepthOut));
+  const double over = smoothstep((fy - leave) / kCableDepthIn) * (1.0 - gone);
+  const double top = smoothstep((fy - kCableTop) / kCableTopIn);
+  double z = move.rank == 0 ? kCableFrontRise * over : 0.0;
+  z += leading ? kCableLegApart * over : -kCableLegApart * over * (move.rank > 0 ? 1.0 - top : 1.0);
+  const int behind = move.shift > 0 ? move.alongside : move.abreast - 1 - move.alongside;
+  if (move.abreast > 1 && behind % 2 == 0) z += kCableBehindForward * top * (1.0 - gone);
+  p.z() += side * d * z;
+}
+
+}  // namespace
+
 void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
                     const LoopParameters& loop, int side) {
   if (move.shift == 0 && move.ranks <= 1) return;
+  const bool cable = move.shift != 0 && move.ranks > 1 && !move.stacked;
   // The legs cross the parent's head up to (H - C)/H of the loop's height: the lean starts a little
   // below (its first tenth hardly moves them) and is done at about P3 and P5 (0.7874), where the
-  // loop above meets the head. Over a longer height a loop leaning two pitches keeps clearer of
-  // its own lower legs and of its neighbours.
-  const double leave = std::clamp((loop.loopHeight - loop.courseSpacing) / loop.loopHeight - 0.08, 0.0, 0.6);
+  // loop above meets the head.
+  const double leave = std::clamp((loop.loopHeight - loop.courseSpacing) / loop.loopHeight -
+                                      (cable ? kCableLeaveBelow : 0.08),
+                                  0.0, 0.6);
   const double done = leave + 0.7 * (1.0 - leave);
   const double d = loop.yarnDiameter;
   for (int k = 0; k < kCellDataPoints; ++k) {
+    const double fx = kTableI[idx(kPathOrder[idx(k)])][0];
     const double fy = kTableI[idx(kPathOrder[idx(k)])][1];
-    const double lean = smoothstep((fy - leave) / (done - leave));
     Vec3& p = points[idx(k)];
+    if (cable) {
+      moveCablePoint(p, fx, fy, move, loop, side, leave, done);
+      continue;
+    }
+    const double lean = smoothstep((fy - leave) / (done - leave));
     p.x() += move.shift * loop.loopWidth * lean;
     // Loops leaning over others overlap them from early in the lean to late in it: a plateau.
     const double over = std::min(1.0, 6.0 * lean * (1.0 - lean));
-    // Of two loops leaning side by side (a cable's pair) the second lies half a diameter further
-    // out (front or back) than the first, or their parallel legs would touch.
+    // Of two loops leaning side by side the second lies half a diameter further out (front or
+    // back) than the first, or their parallel legs would touch.
     if (move.abreast > 1 && move.alongside % 2 == 1) p.z() += (move.rank == 0 ? 0.5 : -0.5) * side * d * over;
     if (move.ranks <= 1) continue;
     if (move.stacked) {
@@ -49,7 +107,8 @@ void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& m
       const double back = smoothstep((fy - leave) / (0.5 * (done - leave)));
       if (move.rank > 0) p.z() = (1.0 - back) * p.z() - back * side * move.rank * d;
     } else if (move.rank == 0) {
-      // The cable's front loops rise where they pass over the others, which keep the knit's z.
+      // Loops crossing others without a shift of their own: the front ones rise where they pass
+      // over the others.
       p.z() += 1.5 * side * d * over;
     }
   }
