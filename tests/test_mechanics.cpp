@@ -136,7 +136,8 @@ TEST(Mechanics, JerseyRelaxesOverARangeOfYarns) {
   const std::uint32_t seed = test::testSeed(37);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> length(2.4, 3.4), ratio(0.035, 0.07);
-  std::vector<JerseyCase> cases = {{2.8, 0.035}, {2.8, 0.07}};
+  // 0.0725: the tightest that relaxes, where 4 samples a span fail and 8 are taken.
+  std::vector<JerseyCase> cases = {{2.8, 0.035}, {2.8, 0.07}, {2.8, 0.0725}};
   for (int k = 0; k < 4; ++k) cases.push_back({length(rng), ratio(rng)});
   for (const JerseyCase& c : cases) {
     FabricSpec spec;
@@ -248,6 +249,17 @@ TEST(Mechanics, ShortStitchLengthIsRefused) {
                                   0.9 * shortest);
             }),
             "stitch_length");
+  // Jersey jams before that: below kJerseyJamRatio·d, on either face, named with the shortest.
+  EXPECT_NEAR(jammedJerseyStitchLength(0.21), kJerseyJamRatio * 0.21, 1e-15);
+  for (const char* name : {"jersey", "reverse-jersey"}) {
+    try {
+      (void)relaxPhysical(StitchPattern(builtinPattern(name)), loop, 0.21, 2.8);
+      ADD_FAILURE() << name << " at d/L 0.075 was not refused";
+    } catch (const InvalidParameterError& e) {
+      EXPECT_EQ(e.field(), "stitch_length") << name;
+      EXPECT_NE(std::string(e.what()).find("2.8875"), std::string::npos) << name << ": " << e.what();
+    }
+  }
 }
 
 test::ProcessResult knitsim(const std::string& args) {
@@ -271,6 +283,7 @@ TEST(MechanicsCli, BadInputIsExit2NamingTheField) {
       {"analyze --relax=physical --boundary free", "boundary", "not implemented"},
       {"analyze --relax=physical --boundary open", "boundary", "periodic or free"},
       {"analyze --relax=physical -L 1.5 -d 0.16", "stitch_length", "1.80531"},
+      {"analyze --relax=physical -L 2.8 -d 0.21", "stitch_length", "jams below 2.8875 mm"},
   };
   for (const Case& c : cases) {
     const auto r = knitsim(c.args);

@@ -875,9 +875,13 @@ StageResult minimize(Objective& f, VecX& x, int maxIterations, double tolerance)
 }  // namespace
 
 
-PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParameters& loop,
-                                 double yarnDiameter, std::optional<double> stitchLength,
-                                 const PhysicalRelaxOptions& options) {
+namespace {
+
+// One relaxation at options.samplesPerSpan. samplingGap: the largest shortfall of the refined
+// clearance (on the curves) behind the sampled one at the end of a final stage, in units of d.
+PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParameters& loop,
+                                double yarnDiameter, std::optional<double> stitchLength,
+                                const PhysicalRelaxOptions& options, double& samplingGap) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto elapsed = [t0] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -935,6 +939,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   const double finalActivation = d * (1.0 + options.activation);
   PhysicalRelaxation report;
   report.yarnDiameter = yarnDiameter;
+  report.samplesPerSpan = options.samplesPerSpan;
   report.stitchLength = L;
   report.repeatWidthBefore = loop.loopWidth * pattern.columns();
   report.courseSpacingBefore = loop.courseSpacing;
@@ -1052,6 +1057,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
     rmin = energy.sampledClearance(x, 2.0 * d);
     if (finalStage) {
       clearance = energy.clearance(x, 2.0 * d);
+      if (clearance < need) samplingGap = std::max(samplingGap, (rmin - clearance) / d);
       // Clear but not holding the lengths (a start whose near-cusp LBFGS cannot leave): another
       // final stage at the same floor, its multipliers carried on.
       if (clearance >= need && stretch.cwiseAbs().maxCoeff() >= 5e-3 && !settled &&
@@ -1126,6 +1132,48 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   return report;
 }
 
+// A repeat of one knit or one purl cell: plain jersey, either face.
+bool plainJersey(const StitchPattern& pattern) {
+  if (pattern.isColorwork() || pattern.rows() != 1 || pattern.columns() != 1) return false;
+  const StitchType t = pattern.stitch(0, 0);
+  return t == StitchType::Knit || t == StitchType::Purl;
+}
+
+}  // namespace
+
+double jammedJerseyStitchLength(double yarnDiameter) { return kJerseyJamRatio * yarnDiameter; }
+
+PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParameters& loop,
+                                 double yarnDiameter, std::optional<double> stitchLength,
+                                 const PhysicalRelaxOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  loop.validate();
+  const double L = stitchLength ? *stitchLength : loopLength(loop);
+  if (plainJersey(pattern) && std::isfinite(yarnDiameter) && L >= shortestStitchLength(yarnDiameter) &&
+      L < jammedJerseyStitchLength(yarnDiameter)) {
+    std::ostringstream msg;
+    msg << "jersey of a " << yarnDiameter << " mm yarn jams below " << jammedJerseyStitchLength(yarnDiameter)
+        << " mm of yarn a stitch (" << kJerseyJamRatio
+        << "·d: the loops cannot hold a shorter length and clear the yarn), got " << L << " mm";
+    throw InvalidParameterError("stitch_length", msg.str());
+  }
+  double gap = 0.0;
+  try {
+    return relaxSampled(pattern, loop, yarnDiameter, stitchLength, options, gap);
+  } catch (const NumericalError&) {
+    // The contact acts between samples, and where the yarn's parameter has stretched the curves
+    // come closer between samples than the samples do (tight jersey at d/L 0.0725: 6 % of d).
+    // Such a failure is the sampling's, not the fabric's: once more with twice the samples.
+    if (gap <= 0.01 || options.samplesPerSpan >= 8) throw;
+  }
+  PhysicalRelaxOptions finer = options;
+  finer.samplesPerSpan = std::min(8, 2 * options.samplesPerSpan);
+  double ignored = 0.0;
+  PhysicalRelaxation report = relaxSampled(pattern, loop, yarnDiameter, stitchLength, finer, ignored);
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
+
 nlohmann::json physicalRelaxationToJson(const PhysicalRelaxation& r) {
   return nlohmann::json{{"method", "physical"},
                         {"bending_energy", r.bendingEnergy},
@@ -1147,6 +1195,7 @@ nlohmann::json physicalRelaxationToJson(const PhysicalRelaxation& r) {
                         {"clearance_mm", r.clearance},
                         {"max_stretch", r.maxStretch},
                         {"crossings", r.crossingCount},
+                        {"samples_per_span", r.samplesPerSpan},
                         {"stitch_length_mm", r.stitchLength},
                         {"yarn_diameter_mm", r.yarnDiameter}};
 }

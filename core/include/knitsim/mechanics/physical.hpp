@@ -105,6 +105,7 @@ struct PhysicalRelaxation {
   double clearance = 0.0;      //!< smallest centreline distance reached (refined on the curves)
   double maxStretch = 0.0;     //!< largest |ℓ_c - L_c| / L_c over the cells
   int crossingCount = 0;       //!< crossings in the xy projection after (linking numbers kept)
+  int samplesPerSpan = 0;      //!< contact samples a knot span of the run that gave this result
 };
 
 //! The shortest stitch length a knit cell of yarn diameter d can have: the head wraps round the
@@ -114,6 +115,16 @@ struct PhysicalRelaxation {
 //! yarns it holds.
 [[nodiscard]] double shortestStitchLength(double yarnDiameter);
 
+//! Plain jersey's loops jam below this many yarn diameters of stitch length in the physical
+//! relaxation: measured, the last d/L that relaxes to a stationary point is 0.0725 (L = 13.8·d,
+//! the loop W = 4.1·d wide and C = 2.1·d apart) and at 0.073 the gradient stalls 50 times above
+//! its tolerance with the lengths held (docs/validation.md section 7).
+inline constexpr double kJerseyJamRatio = 13.75;
+
+//! kJerseyJamRatio·d: relaxPhysical refuses a plain jersey repeat (one knit or purl cell) with a
+//! shorter stitch length (InvalidParameterError on stitch_length).
+[[nodiscard]] double jammedJerseyStitchLength(double yarnDiameter);
+
 //! Relaxes the repeat of `pattern` built with `loop` (coursePaths) for yarns of diameter
 //! `yarnDiameter`. Each knit or purl cell holds `stitchLength` of yarn (empty: the Table I loop's
 //! length, loopLength(loop)); tuck, miss and held cells hold their start length scaled by the same
@@ -121,6 +132,9 @@ struct PhysicalRelaxation {
 //! shortestStitchLength, and NumericalError (with the gradient norm, clearance and stretch
 //! reached) when it does not converge or the crossing order changed, unless
 //! options.acceptFeasible and a feasible state was reached (then that state, marked Feasible).
+//! A run that fails while the curves come closer between contact samples than the samples do
+//! (by more than 1 % of d) is run again from the start with twice the samples (at most 8 a span);
+//! PhysicalRelaxation::samplesPerSpan says which run gave the result.
 [[nodiscard]] PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParameters& loop,
                                                double yarnDiameter,
                                                std::optional<double> stitchLength = std::nullopt,
@@ -129,7 +143,8 @@ struct PhysicalRelaxation {
 //! {"bending_energy", "contact_energy", "length_energy", "gradient_norm", "gradient_tolerance",
 //! "iterations", "stages", "seconds", "converged", "accepted" ("stationary" or "feasible"), "anchor",
 //! "repeat_width_mm", "course_spacing_mm", "clearance_before_mm",
-//! "clearance_mm", "max_stretch", "crossings", "stitch_length_mm", "yarn_diameter_mm"}.
+//! "clearance_mm", "max_stretch", "crossings", "samples_per_span", "stitch_length_mm",
+//! "yarn_diameter_mm"}.
 [[nodiscard]] nlohmann::json physicalRelaxationToJson(const PhysicalRelaxation& report);
 
 namespace mechanics {
