@@ -6,10 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "knitsim/errors.hpp"
 #include "knitsim/mechanics/free_boundary.hpp"
@@ -28,7 +31,9 @@ const PhysicalRelaxation& repeatOf(const std::string& name) {
   auto it = done.find(name);
   if (it == done.end()) {
     const LoopParameters loop;
-    it = done.emplace(name, relaxPhysical(StitchPattern(builtinPattern(name)), loop, loop.yarnDiameter)).first;
+    it = done.emplace(name,
+                      relaxPhysical(StitchPattern(builtinPattern(name)), loop, loop.yarnDiameter))
+             .first;
   }
   return it->second;
 }
@@ -36,26 +41,31 @@ const PhysicalRelaxation& repeatOf(const std::string& name) {
 TEST(FreeBoundary, GradientMatchesFiniteDifferences) {
   if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a repeat: the optimised build only";
   const LoopParameters loop;
-  const StitchPattern pattern(builtinPattern("rib-1x1"));
-  mechanics::FreeFabricEnergy energy(pattern, loop, loop.yarnDiameter, repeatOf("rib-1x1"), 3, 4);
-  // Off the start (where the interior's gradient is nearly zero), by less than the contact's gap.
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> jitter(-1.0, 1.0);
-  VectorXd x = energy.startVariables();
-  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 5e-6 * jitter(rng);
-  VectorXd g;
-  const double e = energy.evaluate(x, g);
-  ASSERT_TRUE(std::isfinite(e));
-  for (int trial = 0; trial < 4; ++trial) {
-    VectorXd v(x.size());
-    for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = jitter(rng);
-    v.normalize();
-    const double h = 1e-7;
-    VectorXd scratch;
-    const double ep = energy.evaluate(x + h * v, scratch), em = energy.evaluate(x - h * v, scratch);
-    const double numeric = (ep - em) / (2.0 * h), analytic = g.dot(v);
-    EXPECT_NEAR(numeric, analytic, 1e-4 * (1.0 + std::abs(analytic)))
-        << "direction " << trial;
+  // Rib with selvedge ropes; jersey with its cast-on, bind-off and selvedge turns (welds too).
+  for (const auto& [name, holding] : {std::pair{"rib-1x1", false}, std::pair{"jersey", true}}) {
+    SCOPED_TRACE(name);
+    const StitchPattern pattern(builtinPattern(name));
+    mechanics::FreeFabricEnergy energy(pattern, loop, loop.yarnDiameter, repeatOf(name), 3, 4, 4,
+                                       1e-3, 0.04, 2, holding);
+    // Off the start (where the interior's gradient is nearly zero), by less than the contact's gap.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+    VectorXd x = energy.startVariables();
+    for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 5e-6 * jitter(rng);
+    VectorXd g;
+    const double e = energy.evaluate(x, g);
+    ASSERT_TRUE(std::isfinite(e));
+    for (int trial = 0; trial < 4; ++trial) {
+      VectorXd v(x.size());
+      for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = jitter(rng);
+      v.normalize();
+      const double h = 1e-7;
+      VectorXd scratch;
+      const double ep = energy.evaluate(x + h * v, scratch),
+                   em = energy.evaluate(x - h * v, scratch);
+      const double numeric = (ep - em) / (2.0 * h), analytic = g.dot(v);
+      EXPECT_NEAR(numeric, analytic, 1e-4 * (1.0 + std::abs(analytic))) << "direction " << trial;
+    }
   }
 }
 
@@ -64,14 +74,19 @@ TEST(FreeBoundary, TiledStartIsTheRelaxedRepeat) {
   const LoopParameters loop;
   const PhysicalRelaxation& rep = repeatOf("jersey");
   const int m = 6, n = 6;
-  mechanics::FreeFabricEnergy energy(StitchPattern(builtinPattern("jersey")), loop, loop.yarnDiameter, rep, m, n);
+  mechanics::FreeFabricEnergy energy(StitchPattern(builtinPattern("jersey")), loop,
+                                     loop.yarnDiameter, rep, m, n);
   ASSERT_EQ(energy.yarnCount(), m);
   ASSERT_EQ(energy.controlsPerYarn(), 16 * n + 3);
   const VectorXd x = energy.startVariables();
   // Every cell holds what the repeat's one cell holds.
+  // The courses' cells come first; the holding yarns' (at their start length) follow.
   const VectorXd stretch = energy.stretch(x);
-  ASSERT_EQ(stretch.size(), m * n);
-  for (Eigen::Index c = 0; c < stretch.size(); ++c) EXPECT_NEAR(stretch[c], stretch[0], 1e-9) << "cell " << c;
+  ASSERT_GT(stretch.size(), m * n);
+  for (Eigen::Index c = m * n; c < stretch.size(); ++c)
+    EXPECT_NEAR(stretch[c], 0.0, 1e-12) << "cell " << c;
+  for (Eigen::Index c = 0; c < m * n; ++c)
+    EXPECT_NEAR(stretch[c], stretch[0], 1e-9) << "cell " << c;
   EXPECT_NEAR(std::abs(stretch[0]), rep.maxStretch, 1e-6);
   // The interior is at rest: the control points two courses from the top and bottom (a course
   // touches the courses two above and below it) and two loops from the sides feel a force far
@@ -85,18 +100,21 @@ TEST(FreeBoundary, TiledStartIsTheRelaxedRepeat) {
     for (int k = 0; k < controls; ++k) {
       const double f = g.segment<3>(3 * (y * controls + k)).norm();
       const bool middle = y >= 2 && y + 2 < m && k >= 2 * 16 + 3 && k < controls - 2 * 16 - 3;
-      if (middle) inner = std::max(inner, f), ++innerCount;
-      else outer = std::max(outer, f), ++outerCount;
+      if (middle)
+        inner = std::max(inner, f), ++innerCount;
+      else
+        outer = std::max(outer, f), ++outerCount;
     }
   ASSERT_GT(innerCount, 0);
-  EXPECT_LT(inner, 1e-3 * outer) << "largest interior force " << inner << ", at the edges " << outer;
+  EXPECT_LT(inner, 1e-3 * outer) << "largest interior force " << inner << ", at the edges "
+                                 << outer;
 }
 
 TEST(FreeBoundary, OneThreadOrTwoGiveTheSameEnergy) {
   if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a repeat: the optimised build only";
   const LoopParameters loop;
-  mechanics::FreeFabricEnergy energy(StitchPattern(builtinPattern("jersey")), loop, loop.yarnDiameter,
-                                     repeatOf("jersey"), 3, 3);
+  mechanics::FreeFabricEnergy energy(StitchPattern(builtinPattern("jersey")), loop,
+                                     loop.yarnDiameter, repeatOf("jersey"), 3, 3);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> jitter(-1.0, 1.0);
   VectorXd x = energy.startVariables();
@@ -110,12 +128,100 @@ TEST(FreeBoundary, OneThreadOrTwoGiveTheSameEnergy) {
   EXPECT_EQ((g1 - g2).cwiseAbs().maxCoeff(), 0.0);
 }
 
+// The Gauss linking integral of an open polyline with a closed one: near ±1 when the open one
+// passes once through the closed one (and runs on well past it), near 0 when it does not.
+double linking(const std::vector<Vec3>& thread, const std::vector<Vec3>& closed) {
+  // Run the open one on far along its end directions (closing it at infinity, as it were).
+  const size_t n = thread.size();
+  if (n < 2) return 0.0;
+  std::vector<Vec3> open;
+  open.reserve(n + 2);
+  open.push_back(thread[0] + 1e3 * (thread[0] - thread[1]).normalized());
+  for (const Vec3& p : thread) open.push_back(p);
+  open.push_back(thread[n - 1] + 1e3 * (thread[n - 1] - thread[n - 2]).normalized());
+  double sum = 0.0;
+  for (size_t i = 0; i + 1 < open.size(); ++i)
+    for (size_t j = 0; j < closed.size(); ++j) {
+      const Vec3 a = 0.5 * (open[i] + open[i + 1]), da = open[i + 1] - open[i];
+      const Vec3& q0 = closed[j];
+      const Vec3& q1 = closed[(j + 1) % closed.size()];
+      const Vec3 b = 0.5 * (q0 + q1), db = q1 - q0;
+      const Vec3 r = a - b;
+      sum += r.dot(da.cross(db)) / std::pow(r.norm(), 3);
+    }
+  return sum / (4.0 * std::numbers::pi);
+}
+
+// The part of a course's curve in [u0, u1] on the side of y = cut that `above` says, from its
+// first crossing of the cut to its last, closed by the straight cut between them.
+std::vector<Vec3> loopPart(const CoursePath& path, double shift, double u0, double u1, double cut,
+                           bool above) {
+  std::vector<Vec3> part;
+  const int steps = 400;
+  for (int k = 0; k <= steps; ++k) {
+    Vec3 p = path.curve.derivatives(u0 + (u1 - u0) * k / steps, 0)[0];
+    p.y() += shift;
+    if ((p.y() >= cut) == above) part.push_back(p);
+  }
+  return part;
+}
+
+TEST(FreeBoundary, EdgeLoopsHoldTheBindOffAndCastOnYarns) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a repeat: the optimised build only";
+  const LoopParameters loop;
+  for (const std::string name : {"jersey"}) {
+    const int m = 4, n = 6;
+    const StitchPattern pattern(builtinPattern(name));
+    mechanics::FreeFabricEnergy energy(pattern, loop, loop.yarnDiameter, repeatOf(name), m, n);
+    // A bind-off and a cast-on yarn, and a selvedge turn between every two courses.
+    EXPECT_EQ(energy.holdingYarnCount(), 2 + (m - 1)) << name;
+    // They start clear of the fabric: the energy is finite (no pair inside the contact floor) and
+    // the smallest distance is a yarn diameter.
+    VectorXd g;
+    EXPECT_TRUE(std::isfinite(energy.evaluate(energy.startVariables(), g))) << name;
+    const double L = repeatOf(name).stitchLength;
+    EXPECT_GE(energy.clearance(energy.startVariables()) * L, loop.yarnDiameter * (1.0 - 1e-3))
+        << name;
+    // Every head of the top course encloses the bind-off yarn and every sinker loop of the bottom
+    // course the cast-on yarn (the linking integral of the yarn with the loop closed across it).
+    FreeRelaxOptions options;
+    options.maxIterations = 0;
+    options.throwOnFailure = false;
+    const FreeRelaxation start =
+        relaxFree(pattern, loop, loop.yarnDiameter, std::nullopt, m, n, options);
+    ASSERT_EQ(start.holdingYarns.size(), 2u + (m - 1));
+    const CoursePath& top = start.paths[m - 1][0];
+    const CoursePath& bottom = start.paths[0][0];
+    for (int j = 0; j < n; ++j) {
+      const double u0 = static_cast<double>(j) / n, u1 = static_cast<double>(j + 1) / n;
+      double head = -1e9;
+      for (int k = 0; k <= 100; ++k)
+        head = std::max(head, top.curve.derivatives(u0 + (u1 - u0) * k / 100.0, 0)[0].y());
+      const double shift = (m - 1) * start.courseSpacing;
+      const auto cap = loopPart(top, shift, u0, u1, head + shift - 3.0 * loop.yarnDiameter, true);
+      EXPECT_GT(std::abs(linking(start.holdingYarns[0], cap)), 0.5) << name << ", head " << j;
+      if (j == 0) continue;
+      // The sinker loop between wales j - 1 and j.
+      const double v0 = (j - 0.5) / n, v1 = (j + 0.5) / n;
+      double low = 1e9;
+      for (int k = 0; k <= 100; ++k)
+        low = std::min(low, bottom.curve.derivatives(v0 + (v1 - v0) * k / 100.0, 0)[0].y());
+      const auto cup = loopPart(bottom, 0.0, v0, v1, low + 3.0 * loop.yarnDiameter, false);
+      EXPECT_GT(std::abs(linking(start.holdingYarns[1], cup)), 0.5)
+          << name << ", sinker loop " << j;
+    }
+  }
+}
+
 TEST(FreeBoundary, RefusesFabricsOutsideItsSizes) {
   const LoopParameters loop;
   const StitchPattern jersey(builtinPattern("jersey"));
-  EXPECT_THROW((void)relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 1, 8), InvalidParameterError);
-  EXPECT_THROW((void)relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 8, 1), InvalidParameterError);
-  EXPECT_THROW((void)relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 100, 100), InvalidParameterError);
+  EXPECT_THROW((void)relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 1, 8),
+               InvalidParameterError);
+  EXPECT_THROW((void)relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 8, 1),
+               InvalidParameterError);
+  EXPECT_THROW((void)relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 100, 100),
+               InvalidParameterError);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <numbers>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "knitsim/errors.hpp"
 #include "knitsim/geometry/interpolation.hpp"
@@ -100,10 +101,16 @@ class FreeEnergy {
  public:
   struct Yarn {
     int course = 0, slot = 0, offset = 0, controls = 0, first = 0, count = 0, firstCell = 0, cells = 0;
+    bool holding = false;       // the cast-on or bind-off yarn, not a course's
+    int partner = -1;           // a holding yarn's course yarn (its ends tied to that one's)
+    int chain = -1;             // the continuous yarn it is part of (a course, its selvedge turns)
+    int turnFrom = -1;          // a selvedge turn: from this course yarn's end (fromEnd) to
+    bool fromEnd = true, toEnd = true;  // partner's end (toEnd); true: the yarn's end, false: start
     std::vector<double> knots;  // knots[k + 3] = U(k), k = -3 .. spans + 3
   };
   struct Sample {
     int yarn = 0, cell = 0, base = 0;  // base: the variable index of its first control point
+    int chain = 0;                     // its yarn's chain; arc is along the chain
     std::array<double, 4> b0{}, b1{}, b2{};
     double weight = 0.0, u = 0.0, arc = 0.0;
     double speed = 0.0;  // |C'(u)| at the start
@@ -112,6 +119,7 @@ class FreeEnergy {
     int a = 0, b = 0;  // variable indices of the two end control points' ... see endPoint
     int yarnA = 0, yarnB = 0;
     bool endA = true, endB = true;  // true: the yarn's end (u max), false: its start
+    bool weld = false;  // the two ends are one point of one yarn (a selvedge turn's joint)
     double rest = 0.0;
     double multiplier = 0.0;
   };
@@ -246,7 +254,7 @@ class FreeEnergy {
                 if (idx(j) <= i) continue;
                 if ((P_[i] - P_[idx(j)]).squaredNorm() >= cut2) continue;
                 const Sample& sj = samples[idx(j)];
-                if (si.yarn == sj.yarn && std::abs(si.arc - sj.arc) < selfExclusion) continue;
+                if (si.chain == sj.chain && std::abs(si.arc - sj.arc) < selfExclusion) continue;
                 mine.push_back({static_cast<int>(i), j});
               }
             }
@@ -353,6 +361,16 @@ class FreeEnergy {
       const V3 pa = endPoint(x, tie.yarnA, tie.endA, &wa, &ba);
       const V3 pb = endPoint(x, tie.yarnB, tie.endB, &wb, &bb);
       const V3 d = pa - pb;
+      if (tie.weld) {
+        // One point of the yarn: a stiff spring on the gap, in units of the yarn diameter.
+        const double k = penalty / (selfExclusion * selfExclusion);
+        t.selvedge += 0.5 * k * d.squaredNorm();
+        for (int q = 0; q < 4; ++q) {
+          g.segment<3>(ba + 3 * q) += wa[idx(q)] * k * d;
+          g.segment<3>(bb + 3 * q) -= wb[idx(q)] * k * d;
+        }
+        continue;
+      }
       const double r = d.norm();
       // An inextensible rope between the two ends, by the same augmented Lagrangian as a cell:
       // it carries the yarn's tension round the selvedge.
@@ -366,6 +384,18 @@ class FreeEnergy {
     }
     if (terms) *terms = t;
     return t.bending + t.contact + t.length + t.selvedge;
+  }
+
+  // The bending energy of the first `yarnCount` yarns.
+  [[nodiscard]] double bendingOf(const VecX& x, int yarnCount) {
+    positions(x);
+    double e = 0.0;
+    for (size_t i = 0; i < samples.size(); ++i) {
+      if (samples[i].yarn >= yarnCount) continue;
+      const double aa = A_[i].squaredNorm(), bb = B_[i].squaredNorm(), ab = A_[i].dot(B_[i]);
+      e += samples[i].weight * (aa * bb - ab * ab) / (aa * aa * std::sqrt(aa));
+    }
+    return e;
   }
 
   // ∇ℓ_c for every cell, as (variable, value) lists, at x.
@@ -429,6 +459,8 @@ class FreeEnergy {
         }
         const double d = (curvePoint(x, si.yarn, u)[0] - curvePoint(x, sj.yarn, v)[0]).norm();
         // One yarn's pair that slid together along it is no contact.
+        if (si.chain == sj.chain && si.yarn != sj.yarn && std::abs(si.arc - sj.arc) < 2.0 * selfExclusion)
+          continue;
         if (si.yarn == sj.yarn) {
           const double arcPerU = std::abs(si.arc - sj.arc) / std::max(1e-12, std::abs(si.u - sj.u));
           if (std::abs(u - v) * arcPerU < selfExclusion) continue;
@@ -442,6 +474,193 @@ class FreeEnergy {
   std::vector<V3> P_, A_, B_, F0_, F1_, F2_;
   std::vector<int> head_, cellOf_, order_, fill_;
 };
+
+// A holding yarn (see the header comment): an open yarn through the edge loops of `course`, the
+// bind-off drawthread under the heads (top) or the cast-on yarn over the sinker loops (bottom).
+// Its path at the start: a line at a yarn diameter and a third inside each head (sinker loop),
+// passing each leg it crosses in front or behind at 1.12 d from the leg's centreline, the sides
+// chosen so that the two legs of every head (sinker loop) lie on opposite sides of it, so the loop
+// encloses it, and so that it changes side only inside those loops, where there is room for it
+// (between the legs of neighbouring loops there is not). Between those crossings it runs on a
+// half-cosine in y and z; its control points are that path at their Greville abscissae, 16 a
+// loop, its cells one a loop (held at their start length: inextensible).
+void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, double d,
+                    std::vector<V3>& controls, std::vector<double>& targets, double L) {
+  int yarn = -1;
+  for (size_t yi = 0; yi < energy.yarns.size() && yarn < 0; ++yi)
+    if (!energy.yarns[yi].holding && energy.yarns[yi].course == course) yarn = static_cast<int>(yi);
+  if (yarn < 0) return;
+  const FreeEnergy::Yarn& y = energy.yarns[idx(yarn)];
+  const int wales = y.cells;
+  const auto U = [&](long k) { return y.knots[idx(k + 3)]; };
+  constexpr int kSteps = 240;
+  // Sampled points of each cell.
+  std::vector<std::vector<std::array<V3, 3>>> cell(idx(wales));
+  std::vector<std::vector<double>> cellU(idx(wales));
+  double lowest = kInf;
+  for (int j = 0; j < wales; ++j)
+    for (int k = 0; k <= kSteps; ++k) {
+      const double u = U(kCellDataPoints * j) + (U(kCellDataPoints * (j + 1)) - U(kCellDataPoints * j)) * k / kSteps;
+      cell[idx(j)].push_back(energy.curvePoint(x, yarn, u));
+      cellU[idx(j)].push_back(u);
+      lowest = std::min(lowest, cell[idx(j)].back()[0].y());
+    }
+  struct Node {
+    double x = 0.0, y = 0.0, z = 0.0;
+  };
+  std::vector<Node> nodes;
+  for (int j = 0; j < wales; ++j) {
+    const auto& pts = cell[idx(j)];
+    double highest = -kInf;
+    for (const auto& p : pts) highest = std::max(highest, p[0].y());
+    const double line = top ? highest - 1.33 * d : lowest + 1.33 * d;
+    // The first crossing upwards (the left leg) and the last downwards (the right leg).
+    int up = -1, down = -1;
+    for (int k = 0; k < kSteps; ++k) {
+      const double a = pts[idx(k)][0].y(), b = pts[idx(k + 1)][0].y();
+      if (up < 0 && a < line && b >= line) up = k;
+      if (a >= line && b < line) down = k;
+    }
+    if (up < 0 || down < 0 || down <= up)
+      throw NumericalError("the holding yarn finds no loop to pass through in course " + std::to_string(course));
+    // Sides: top, the left leg of loop j behind (-z) for even j; bottom, the left leg of loop j
+    // on the side opposite the right leg of loop j - 1 (the sinker loop between them), alternating.
+    const double left = j % 2 == 0 ? -1.0 : 1.0;
+    const double right = top ? -left : left;
+    for (const auto& [k, side] : {std::pair{up, left}, std::pair{down, right}}) {
+      const auto& a = pts[idx(k)];
+      const auto& b = pts[idx(k + 1)];
+      const double t = (line - a[0].y()) / (b[0].y() - a[0].y());
+      const V3 p = a[0] + t * (b[0] - a[0]);
+      const V3 tangent = a[1] + t * (b[1] - a[1]);
+      // Beside the leg, in the plane across the holding yarn (x = const): 1.12 d off the leg's
+      // centreline along the normal of its tangent there, towards +z (the face) or -z.
+      Eigen::Vector2d normal(-tangent.z(), tangent.y());
+      normal.normalize();
+      if (normal.y() < 0.0) normal = -normal;  // pointing to +z
+      const double delta = 1.12 * d;
+      nodes.push_back({p.x(), p.y() + side * delta * normal.x(), p.z() + side * delta * normal.y()});
+    }
+  }
+  const double x0 = energy.curvePoint(x, yarn, U(0))[0].x();
+  const double x1 = energy.curvePoint(x, yarn, U(kCellDataPoints * wales))[0].x();
+  const auto path = [&](double px) {
+    if (px <= nodes.front().x) return V3(px, nodes.front().y, nodes.front().z);
+    if (px >= nodes.back().x) return V3(px, nodes.back().y, nodes.back().z);
+    size_t k = 0;
+    while (k + 2 < nodes.size() && nodes[k + 1].x < px) ++k;
+    const Node& a = nodes[k];
+    const Node& b = nodes[k + 1];
+    const double t = (px - a.x) / std::max(1e-12, b.x - a.x);
+    const double w = 0.5 * (1.0 - std::cos(std::numbers::pi * std::clamp(t, 0.0, 1.0)));
+    return V3(px, a.y + w * (b.y - a.y), a.z + w * (b.z - a.z));
+  };
+  FreeEnergy::Yarn h;
+  h.course = course;
+  h.slot = -1;
+  h.holding = true;
+  h.partner = yarn;
+  h.offset = static_cast<int>(3 * controls.size());
+  const int spans = kCellDataPoints * wales;
+  h.controls = spans + 3;
+  h.firstCell = static_cast<int>(targets.size());
+  h.cells = wales;
+  for (long k = -3; k <= spans + 3; ++k) h.knots.push_back(static_cast<double>(k) / kCellDataPoints);
+  for (long k = -3; k < spans; ++k) {
+    const double u = static_cast<double>(k + 2) / kCellDataPoints;  // Greville abscissa
+    controls.push_back(path(x0 + (x1 - x0) * u / wales) * L);
+  }
+  for (int j = 0; j < wales; ++j) targets.push_back(0.0);  // its start length, set with the samples
+  energy.yarns.push_back(std::move(h));
+}
+
+// The selvedge turns: knitted flat, course i's yarn runs on, at the side where course i ends,
+// into course i + 1's (the same slot's). Each turn is an open yarn of its own (16 spans, one
+// cell held at its start length), welded to the two course ends, its start a cubic Bézier that
+// leaves course i along its end tangent and enters course i + 1 along its end tangent reversed
+// (a U of the course spacing's width outside the fabric). As yarn it bends and has contact, so
+// that no other yarn can pass between the two courses there (a rope, which has none, lets the
+// courses' ends slip out of their loops).
+void addSelvedgeTurns(FreeEnergy& energy, const VecX& x, std::vector<V3>& controls,
+                      std::vector<double>& targets, double L) {
+  const size_t count = energy.yarns.size();
+  for (size_t a = 0; a < count; ++a)
+    for (size_t b = 0; b < count; ++b) {
+      const FreeEnergy::Yarn& ya = energy.yarns[a];
+      const FreeEnergy::Yarn& yb = energy.yarns[b];
+      if (ya.holding || yb.holding || yb.course != ya.course + 1 || yb.slot != ya.slot) continue;
+      const bool end = ya.course % 2 == 0;  // even courses end on the right (their u max)
+      const auto at = [&](size_t yi) {
+        const FreeEnergy::Yarn& y = energy.yarns[yi];
+        const double u = end ? y.knots[idx(y.controls)] : y.knots[3];
+        const auto p = energy.curvePoint(x, static_cast<int>(yi), u);
+        return std::pair{p[0], V3((end ? 1.0 : -1.0) * p[1].normalized())};  // outward tangent
+      };
+      const auto [pa, ta] = at(a);
+      const auto [pb, tb] = at(b);
+      const double h = 0.67 * (pb - pa).norm();
+      const std::array<V3, 4> bez{pa, pa + h * ta, pb + h * tb, pb};
+      const auto curve = [&](double u) {
+        const double t = std::clamp(u, 0.0, 1.0), s1 = 1.0 - t;
+        V3 p = s1 * s1 * s1 * bez[0] + 3.0 * s1 * s1 * t * bez[1] + 3.0 * s1 * t * t * bez[2] + t * t * t * bez[3];
+        const V3 dp = 3.0 * (s1 * s1 * (bez[1] - bez[0]) + 2.0 * s1 * t * (bez[2] - bez[1]) + t * t * (bez[3] - bez[2]));
+        return V3(p + (u - t) * dp);
+      };
+      FreeEnergy::Yarn turn;
+      turn.course = ya.course;
+      turn.slot = ya.slot;
+      turn.holding = true;
+      turn.turnFrom = static_cast<int>(a);
+      turn.fromEnd = end;
+      turn.partner = static_cast<int>(b);
+      turn.toEnd = end;
+      turn.offset = static_cast<int>(3 * controls.size());
+      const int spans = kCellDataPoints;
+      turn.controls = spans + 3;
+      turn.firstCell = static_cast<int>(targets.size());
+      turn.cells = 1;
+      for (long k = -3; k <= spans + 3; ++k) turn.knots.push_back(static_cast<double>(k) / spans);
+      for (long k = -3; k < spans; ++k) controls.push_back(curve(static_cast<double>(k + 2) / spans) * L);
+      targets.push_back(0.0);  // its start length, set with the samples
+      energy.yarns.push_back(std::move(turn));
+    }
+}
+
+// The arc of every sample along its chain: course 0's yarn, its turn, course 1's (backwards), ...
+// per slot; a yarn outside a chain keeps its own arc.
+void chainArcs(FreeEnergy& energy) {
+  std::vector<double> length(energy.yarns.size(), 0.0);
+  for (const FreeEnergy::Sample& s : energy.samples) length[idx(s.yarn)] += s.weight * s.speed;
+  std::vector<int> turnAfter(energy.yarns.size(), -1);
+  for (size_t t = 0; t < energy.yarns.size(); ++t)
+    if (energy.yarns[t].turnFrom >= 0) turnAfter[idx(energy.yarns[t].turnFrom)] = static_cast<int>(t);
+  const auto assign = [&](int yarn, int chain, bool reversed, double offset) {
+    FreeEnergy::Yarn& y = energy.yarns[idx(yarn)];
+    y.chain = chain;
+    for (int i = y.first; i < y.first + y.count; ++i) {
+      FreeEnergy::Sample& s = energy.samples[idx(i)];
+      s.chain = chain;
+      s.arc = offset + (reversed ? length[idx(yarn)] - s.arc : s.arc);
+    }
+    return offset + length[idx(yarn)];
+  };
+  for (size_t start = 0; start < energy.yarns.size(); ++start) {
+    const FreeEnergy::Yarn& y0 = energy.yarns[start];
+    if (y0.holding || y0.course != 0) continue;
+    const int chain = static_cast<int>(start);
+    double arc = 0.0;
+    int yarn = static_cast<int>(start);
+    bool reversed = false;
+    while (yarn >= 0) {
+      arc = assign(yarn, chain, reversed, arc);
+      const int turn = turnAfter[idx(yarn)];
+      if (turn < 0) break;
+      arc = assign(turn, chain, false, arc);
+      yarn = energy.yarns[idx(turn)].partner;
+      reversed = !reversed;
+    }
+  }
+}
 
 // The objective for LBFGS++, with the step guard (a trial further than maxMove from the last
 // point that lowered the energy is refused) and the best point seen.
@@ -619,12 +838,13 @@ struct FreeFabricEnergy::State {
   std::vector<const CoursePath*> source;  // per open yarn: its path of the repeat
   double L = 0.0, d = 0.0, C = 0.0, bendPerCell = 0.0;
   int courses = 0, wales = 0, cols = 1;
+  int courseYarns = 0;  // the yarns before the holding ones
 };
 
 FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParameters& loop,
                                    double yarnDiameter, const PhysicalRelaxation& repeat, int courses,
                                    int wales, int samplesPerSpan, double clearanceMargin,
-                                   double activation, int threads)
+                                   double activation, int threads, bool holding)
     : state_(std::make_unique<State>()) {
   if (samplesPerSpan < 1 || samplesPerSpan > 16)
     throw InvalidInputError("samples per span must be from 1 to 16");
@@ -643,7 +863,8 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
     int samplesPerSpan;
     double clearanceMargin, activation;
     int threads;
-  } const options{samplesPerSpan, clearanceMargin, activation, threads};
+    bool holding;
+  } const options{samplesPerSpan, clearanceMargin, activation, threads, holding};
   FreeEnergy& energy = st.energy;
   std::vector<const CoursePath*>& source = st.source;
   // The open yarns: course i's yarn of each slot is its repeat row's periodic curve on
@@ -683,17 +904,28 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
   energy.variables = static_cast<int>(3 * startControls.size());
   VecX x(energy.variables);
   for (size_t k = 0; k < startControls.size(); ++k) x.segment<3>(static_cast<Eigen::Index>(3 * k)) = startControls[k] / L;
+  st.courseYarns = static_cast<int>(energy.yarns.size());
+  if (options.holding && courses >= 2) {
+    addHoldingYarn(energy, x, courses - 1, true, d, startControls, targets, L);
+    addHoldingYarn(energy, x, 0, false, d, startControls, targets, L);
+    addSelvedgeTurns(energy, x, startControls, targets, L);
+    energy.variables = static_cast<int>(3 * startControls.size());
+    x.resize(energy.variables);
+    for (size_t k = 0; k < startControls.size(); ++k)
+      x.segment<3>(static_cast<Eigen::Index>(3 * k)) = startControls[k] / L;
+  }
   // Samples, and the start's cell lengths and arc lengths.
   for (size_t yi = 0; yi < energy.yarns.size(); ++yi) {
     FreeEnergy::Yarn& y = energy.yarns[yi];
     y.first = static_cast<int>(energy.samples.size());
     const auto U = [&](long k) { return y.knots[idx(k + 3)]; };
     double arc = 0.0;
-    for (long s = 0; s < spans; ++s) {
+    for (long s = 0; s < y.controls - 3; ++s) {
       const double u0 = U(s), u1 = U(s + 1);
       for (int q = 0; q < options.samplesPerSpan; ++q) {
         FreeEnergy::Sample smp;
         smp.yarn = static_cast<int>(yi);
+        smp.chain = y.chain >= 0 ? y.chain : static_cast<int>(yi);
         smp.cell = y.firstCell + static_cast<int>(s / kCellDataPoints);
         smp.base = y.offset + 3 * static_cast<int>(s);
         smp.u = u0 + (u1 - u0) * gx[idx(q)];
@@ -714,7 +946,7 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
   }
   // Every cell holds what its cell of the repeat holds there.
   for (const FreeEnergy::Yarn& y : energy.yarns)
-    for (int j = 0; j < wales; ++j)
+    for (int j = 0; j < wales && !y.holding; ++j)
       targets[idx(y.firstCell + j)] = repeatTargets[idx(repeatYarn[idx(&y - energy.yarns.data())])][idx(j % cols)];
   energy.targets = Eigen::Map<const VecX>(targets.data(), static_cast<Eigen::Index>(targets.size()));
   energy.selfExclusion = 3.0 * d;
@@ -724,13 +956,40 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
     for (size_t b = 0; b < energy.yarns.size(); ++b) {
       const auto& ya = energy.yarns[a];
       const auto& yb = energy.yarns[b];
-      if (yb.course != ya.course + 1 || yb.slot != ya.slot) continue;
+      if (ya.holding || yb.holding || yb.course != ya.course + 1 || yb.slot != ya.slot) continue;
+      if (options.holding) continue;  // the selvedge turns join them
       FreeEnergy::Tie tie;
       tie.yarnA = static_cast<int>(a), tie.yarnB = static_cast<int>(b);
       tie.endA = tie.endB = ya.course % 2 == 0;
       tie.rest = (energy.endPoint(x, tie.yarnA, tie.endA) - energy.endPoint(x, tie.yarnB, tie.endB)).norm();
       energy.ties.push_back(tie);
     }
+  // A selvedge turn's ends are welded to the two courses' ends it joins.
+  for (size_t a = 0; a < energy.yarns.size(); ++a) {
+    const FreeEnergy::Yarn& t = energy.yarns[a];
+    if (t.turnFrom < 0) continue;
+    for (const auto& [yarn, courseEnd, turnEnd] :
+         {std::tuple{t.turnFrom, t.fromEnd, false}, std::tuple{t.partner, t.toEnd, true}}) {
+      FreeEnergy::Tie tie;
+      tie.yarnA = static_cast<int>(a), tie.yarnB = yarn;
+      tie.endA = turnEnd, tie.endB = courseEnd;
+      tie.weld = true;
+      energy.ties.push_back(tie);
+    }
+  }
+  // Chain arcs: a course's yarn and its turns are one yarn, its arc running on through them.
+  chainArcs(energy);
+  // A holding yarn's two ends are tied (knotted) to its course's yarn ends.
+  for (size_t a = 0; a < energy.yarns.size(); ++a) {
+    if (!energy.yarns[a].holding || energy.yarns[a].turnFrom >= 0) continue;
+    for (const bool end : {false, true}) {
+      FreeEnergy::Tie tie;
+      tie.yarnA = static_cast<int>(a), tie.yarnB = energy.yarns[a].partner;
+      tie.endA = tie.endB = end;
+      tie.rest = (energy.endPoint(x, tie.yarnA, tie.endA) - energy.endPoint(x, tie.yarnB, tie.endB)).norm();
+      energy.ties.push_back(tie);
+    }
+  }
 
   // The contact as the repeat's final stage has it. Its stiffness and the yarn tension (the
   // multipliers) are what hold the relaxed repeat in equilibrium: the least-squares fit of
@@ -743,12 +1002,24 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
   double& bendPerCell = st.bendPerCell;
   {
     VecX gb = VecX::Zero(x.size());
-    bendPerCell = energy.evaluate(x, gb, &terms), bendPerCell = terms.bending / static_cast<double>(energy.targets.size());
+    // Per cell of the courses (the holding yarns' bending and cells left out).
+    (void)energy.evaluate(x, gb, &terms);
+    int cells = 0;
+    for (int yi = 0; yi < st.courseYarns; ++yi) cells += energy.yarns[idx(yi)].cells;
+    bendPerCell = energy.bendingOf(x, st.courseYarns) / std::max(1, cells);
   }
   mechanics::RepeatEnergy periodic(rep.paths, L, repeatTargets, d, options.samplesPerSpan);
   VecX xr = periodic.startVariables();
   xr[xr.size() - 1] = C / L;
-  const double sampled = std::min(energy.sampledClearance(x, 2.0 * d), periodic.sampledClearance(xr, 2.0 * d));
+  const double sampledRepeat = periodic.sampledClearance(xr, 2.0 * d);
+  const double sampled = std::min(energy.sampledClearance(x, 2.0 * d), sampledRepeat);
+  // The holding yarns must start clear of the fabric: a start inside it would lower the contact
+  // floor for everything (and means the path missed the loops it was to pass through).
+  if (options.holding && sampled < std::min(d * (1.0 - options.clearanceMargin), sampledRepeat))
+    throw NumericalError("the cast-on, bind-off or selvedge yarns cannot start clear of this fabric: "
+                         "clearance " + std::to_string(sampled * L) + " mm, d = " + std::to_string(d * L) +
+                         " mm (their path through the edge loops is built for loops of one side, as "
+                         "jersey's)");
   energy.floor = std::min(d * (1.0 - 0.5 * options.clearanceMargin), 0.999 * sampled);
   energy.activation = d * (1.0 + options.activation);
   energy.penalty = 1e4;
@@ -779,7 +1050,7 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
       firstCellOfYarn.push_back(k);
     for (size_t yi = 0; yi < energy.yarns.size(); ++yi) {
       const FreeEnergy::Yarn& y = energy.yarns[yi];
-      for (int j = 0; j < wales; ++j) {
+      for (int j = 0; j < wales && !y.holding; ++j) {
         const int k = y.firstCell + j;
         energy.multipliers[k] = tension[idx(firstCellOfYarn[idx(repeatYarn[yi])] + j % cols)] -
                                 energy.penalty * stretchStart[k];
@@ -787,6 +1058,8 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
     }
     // A selvedge rope starts with the tension of the cells it joins (their mean).
     for (FreeEnergy::Tie& tie : energy.ties) {
+      // A holding yarn's ties start slack: it carries what the edge loops put on it.
+      if (tie.weld || energy.yarns[idx(tie.yarnA)].holding || energy.yarns[idx(tie.yarnB)].holding) continue;
       const auto endCell = [&](int yarn, bool end) {
         const FreeEnergy::Yarn& y = energy.yarns[idx(yarn)];
         const int j = end ? wales - 1 : 0;
@@ -803,7 +1076,10 @@ FreeFabricEnergy::~FreeFabricEnergy() = default;
 
 Eigen::VectorXd FreeFabricEnergy::startVariables() const { return state_->start; }
 int FreeFabricEnergy::variables() const noexcept { return state_->energy.variables; }
-int FreeFabricEnergy::yarnCount() const noexcept { return static_cast<int>(state_->energy.yarns.size()); }
+int FreeFabricEnergy::yarnCount() const noexcept { return state_->courseYarns; }
+int FreeFabricEnergy::holdingYarnCount() const noexcept {
+  return static_cast<int>(state_->energy.yarns.size()) - state_->courseYarns;
+}
 int FreeFabricEnergy::controlsPerYarn() const noexcept { return kCellDataPoints * state_->wales + 3; }
 double FreeFabricEnergy::bendingPerCell() const noexcept { return state_->bendPerCell; }
 void FreeFabricEnergy::setThreads(int threads) { state_->energy.threads = std::clamp(threads, 1, 2); }
@@ -811,6 +1087,7 @@ double FreeFabricEnergy::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& g) 
   return state_->energy.evaluate(x, g);
 }
 Eigen::VectorXd FreeFabricEnergy::stretch(const Eigen::VectorXd& x) { return state_->energy.stretch(x); }
+double FreeFabricEnergy::clearance(const Eigen::VectorXd& x) { return state_->energy.clearance(x, 2.0 * state_->d); }
 
 }  // namespace mechanics
 
@@ -844,7 +1121,7 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
 
   mechanics::FreeFabricEnergy fabric(pattern, loop, yarnDiameter, report.repeat, courses, wales,
                                      options.samplesPerSpan, options.clearanceMargin, options.activation,
-                                     options.threads);
+                                     options.threads, options.holding);
   mechanics::FreeFabricEnergy::State& st = *fabric.state_;
   FreeEnergy& energy = st.energy;
   const std::vector<const CoursePath*>& source = st.source;
@@ -889,7 +1166,7 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
     // carried (augmented Lagrangian), and the penalty grows when that did not cut the stretch.
     energy.multipliers += energy.penalty * stretch;
     for (FreeEnergy::Tie& tie : energy.ties)
-      tie.multiplier += energy.penalty * (energy.tieLength(x, tie) - tie.rest) / tie.rest;
+      if (!tie.weld) tie.multiplier += energy.penalty * (energy.tieLength(x, tie) - tie.rest) / tie.rest;
     if (worst > 0.25 * lastStretch) energy.penalty = std::min(energy.penalty * 4.0, 1e7);
     lastStretch = worst;
   }
@@ -905,22 +1182,12 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
   report.converged = gradientRms <= accept && report.maxStretch < options.maxStretch &&
                      report.clearance >= need * L;
   report.seconds = elapsed();
-  if (!report.converged) {
-    std::ostringstream msg;
-    msg << "the free-edge relaxation of " << courses << " × " << wales << " did not converge after "
-        << iterations << " iterations (" << report.seconds << " s" << (stalled >= 3 ? ", stalled" : "")
-        << "): RMS gradient " << gradientRms
-        << " per variable (tolerance " << accept << ", " << report.gradientRmsBefore
-        << " at the start), stretch " << report.maxStretch << " (at most " << options.maxStretch
-        << "), clearance " << report.clearance << " mm of d = " << yarnDiameter << " mm";
-    throw NumericalError(msg.str());
-  }
-
   // The relaxed paths: data points of course i at its parameters, in course coordinates, and a
   // periodic curve through them with the course's own span as drift.
   for (int i = 0; i < courses; ++i) report.paths.emplace_back();
   for (size_t yi = 0; yi < energy.yarns.size(); ++yi) {
     const FreeEnergy::Yarn& y = energy.yarns[yi];
+    if (y.holding) continue;
     const CoursePath& rp = *source[yi];
     std::vector<StitchType> cells;
     std::vector<Vec3> points;
@@ -944,6 +1211,46 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
     report.paths[idx(y.course)].push_back(std::move(path));
   }
   report.curl = measureCurl(report.paths, C, report.loopWidth);
+  for (size_t yi = idx(st.courseYarns); yi < energy.yarns.size(); ++yi) {
+    const FreeEnergy::Yarn& y = energy.yarns[yi];
+    std::vector<Vec3> points;
+    const int spans = y.controls - 3;
+    for (int k = 0; k <= 4 * spans; ++k) {
+      const double u = y.knots[idx(k / 4 + 3)] +
+                       (k < 4 * spans ? (y.knots[idx(k / 4 + 4)] - y.knots[idx(k / 4 + 3)]) * (k % 4) / 4.0 : 0.0);
+      points.push_back(energy.curvePoint(x, static_cast<int>(yi), u)[0] * L);
+    }
+    report.holdingYarns.push_back(std::move(points));
+  }
+  // The fabric's extent in x and y (mm), to tell a fabric that comes apart from one that curls.
+  const auto extent = [&](const VecX& at, int axis) {
+    double lo = kInf, hi = -kInf;
+    for (int yi = 0; yi < st.courseYarns; ++yi) {
+      const FreeEnergy::Yarn& y = energy.yarns[idx(yi)];
+      for (int k = 0; k <= kCellDataPoints * wales; k += 4) {
+        const double v = energy.curvePoint(at, yi, y.knots[idx(k + 3)])[0][axis] * L;
+        lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+    }
+    return hi - lo;
+  };
+  const double width = extent(x, 0), height = extent(x, 1);
+  const double startWidth = extent(st.start, 0), startHeight = extent(st.start, 1);
+  report.width = width, report.height = height;
+  if (!report.converged && options.throwOnFailure) {
+    std::ostringstream msg;
+    msg << "the free-edge relaxation of " << courses << " × " << wales << " did not converge after "
+        << iterations << " iterations (" << report.seconds << " s" << (stalled >= 3 ? ", stalled" : "")
+        << "): RMS gradient " << gradientRms
+        << " per variable (tolerance " << accept << ", " << report.gradientRmsBefore
+        << " at the start), stretch " << report.maxStretch << " (at most " << options.maxStretch
+        << "), clearance " << report.clearance << " mm of d = " << yarnDiameter << " mm; the fabric "
+        << width << " × " << height << " mm (" << startWidth << " × " << startHeight
+        << " at the start), curl side " << report.curl.side << ", top " << report.curl.top << ", bottom "
+        << report.curl.bottom << " mm";
+    throw NumericalError(msg.str());
+  }
+
   report.seconds = elapsed();
   return report;
 }

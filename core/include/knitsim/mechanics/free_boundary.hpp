@@ -40,15 +40,39 @@
 // maxStretch of its length. A run that does not get there throws NumericalError with the RMS
 // gradient, stretch and clearance it reached.
 //
-// Status: the energy, its gradient and the tiled start are tested (tests/test_free_boundary.cpp),
-// but the free fabric does not hold together: on a 4 × 4 jersey the bending energy falls from
-// 1380 to under 10 EI/L within 2000 iterations while the fabric's width grows from 1 to over 3
-// stitch lengths and the contact energy goes to zero: the fabric comes apart (the loops at the
-// top course, which no bind-off holds, and at the free yarn ends, which no cast-on holds, pull
-// out; whether some yarn also slips through another between samples is not checked yet). relaxFree then
-// throws (no stationary point within its iterations); Fabric still refuses --boundary free. A
-// bind-off and cast-on model (or a held top course) comes first.
+// The edges held as yarn (FreeRelaxOptions::holding, the default). Without them nothing holds
+// the fabric: on a 4 × 4 jersey the bending energy falls from 1380 to under 10 EI/L within 2000
+// iterations while the width grows from 1 to over 3 stitch lengths and the contact goes to zero
+// (8 × 8: 5.6 to 11.2 mm wide after 3000 iterations): the top loops, which no bind-off holds,
+// and the bottom course's, which no cast-on holds, pull out, and the selvedge ropes, which have
+// no contact, let the courses' ends slip through their neighbours' loops. So three kinds of
+// yarn are added, each an open elastic rod like a course's (bending, contact, its cells held
+// at their start length: inextensible, the speed term):
+// - a bind-off drawthread through the top course's heads and a cast-on yarn through the bottom
+//   course's sinker loops (feet). Each runs along x at a third of a yarn diameter more than a
+//   diameter inside the loops (below the head's top, above the sinker's bottom) and passes every
+//   leg it crosses at 1.12 d from the leg's centreline, in front or behind (along the normal of
+//   the leg's tangent across x), the sides chosen so that the two legs of every head (sinker
+//   loop) lie on opposite sides of it: the loop encloses it and cannot slide off it without
+//   passing through it (tests/test_free_boundary.cpp measures the linking of every edge loop
+//   with its yarn). It changes side only inside those loops (between neighbouring loops' legs
+//   there is no room for a yarn), so it weaves with a period of two wales, as a drawthread run
+//   through live loops does; it is a drawthread, not a chain bind-off, its two ends tied to the
+//   ends of its course's yarn by ropes (knots);
+// - a selvedge turn at every course end: course i's yarn runs on into course i + 1's through a
+//   U outside the fabric (a Bézier leaving one end along its tangent and entering the other),
+//   welded to both ends (a stiff spring on the gap); the courses and turns are then one yarn for
+//   the contact's self-exclusion (arc along that chain). These replace the selvedge ropes.
+// The path of the holding yarns is built for edge loops whose legs face one way (jersey): through
+// rib's knit and purl heads it runs into the fabric, and relaxFree throws NumericalError at the
+// start rather than start there (the contact floor would fall with it).
 //
+// Status (jersey, holding): the fabric no longer comes apart (8 × 8 after 3000 iterations: 5.9
+// mm wide from 5.6, the side edges 0.39 mm behind the centre, the top 0.36 and the bottom 0.42
+// mm in front: jersey's curl directions), but it does not settle: its loops deform far from the
+// repeat's and the RMS gradient is still 6.1 against a tolerance of 0.0087, so relaxFree throws
+// (NumericalError, with the extent and curl reached) and Fabric still refuses --boundary free.
+
 // The curl, measured on the relaxed data points (mm), with z_col(j) the mean z of wale j's
 // points over all courses and z_row(i) the mean z of course i's points, and z_mid the mean of the
 // central half of the fabric (both ways):
@@ -82,6 +106,9 @@ struct FreeRelaxOptions {
   double gradientTolerance = 1e-4;
   int maxIterations = 20000;      //!< LBFGS iterations over every round
   int threads = 2;                //!< worker threads of an energy evaluation (1 or 2)
+  bool holding = true;            //!< a cast-on and a bind-off yarn hold the bottom and top
+  //! False: a run that does not converge returns its state (converged false) instead of throwing.
+  bool throwOnFailure = true;
 };
 
 //! How the edges of a relaxed free fabric lie (mm; see the header comment).
@@ -117,6 +144,10 @@ struct FreeRelaxation {
   double clearance = 0.0;          //!< smallest centreline distance reached (refined), mm
   double maxStretch = 0.0;         //!< largest |ℓ_c - L_c| / L_c
   double yarnDiameter = 0.0, stitchLength = 0.0;
+  double width = 0.0, height = 0.0;  //!< the relaxed fabric's extent in x and y, mm
+  //! The holding yarns' centrelines (bind-off, cast-on, then the selvedge turns), sampled, fabric coordinates (mm:
+  //! course 0's sinker line at y = 0, course i's moved up by i·C).
+  std::vector<std::vector<Vec3>> holdingYarns;
   FreeCurl curl;
 };
 
@@ -140,14 +171,17 @@ class FreeFabricEnergy {
  public:
   FreeFabricEnergy(const StitchPattern& pattern, const LoopParameters& loop, double yarnDiameter,
                    const PhysicalRelaxation& repeat, int courses, int wales, int samplesPerSpan = 4,
-                   double clearanceMargin = 1e-3, double activation = 0.04, int threads = 2);
+                   double clearanceMargin = 1e-3, double activation = 0.04, int threads = 2,
+                   bool holding = true);
   ~FreeFabricEnergy();
   FreeFabricEnergy(const FreeFabricEnergy&) = delete;
   FreeFabricEnergy& operator=(const FreeFabricEnergy&) = delete;
 
   [[nodiscard]] Eigen::VectorXd startVariables() const;
   [[nodiscard]] int variables() const noexcept;
+  //! The courses' yarns (their variables first); the holding yarns' follow.
   [[nodiscard]] int yarnCount() const noexcept;
+  [[nodiscard]] int holdingYarnCount() const noexcept;
   [[nodiscard]] int controlsPerYarn() const noexcept;
   //! The start's bending energy per cell (EI/L).
   [[nodiscard]] double bendingPerCell() const noexcept;
@@ -155,6 +189,8 @@ class FreeFabricEnergy {
   void setThreads(int threads);
   //! E and its gradient into g (resized); +infinity when a contact pair is at or inside the floor.
   double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& g);
+  //! The smallest centreline distance between yarns (refined on the curves), in units of L.
+  [[nodiscard]] double clearance(const Eigen::VectorXd& x);
   //! Relative length error of every cell, yarn by yarn.
   [[nodiscard]] Eigen::VectorXd stretch(const Eigen::VectorXd& x);
 
