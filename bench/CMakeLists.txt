@@ -9,6 +9,8 @@ target_link_libraries(knitsim_bench PRIVATE knitsim::render)
 target_sources(knitsim_bench PRIVATE bench_engineering.cpp)
 # The physical relaxation (docs/performance.md): jersey, ribs and a 4 × 4-cell repeat.
 target_sources(knitsim_bench PRIVATE bench_mechanics.cpp)
+# Free edges: the free fabric's energy evaluation (docs/performance.md).
+target_sources(knitsim_bench PRIVATE bench_free.cpp)
 
 # The viewer's live edit, in a window: run as `xvfb-run -a build-bench/bin/knitsim_bench_viewer`.
 add_executable(knitsim_bench_viewer bench_viewer.cpp)

@@ -1,6 +1,7 @@
 // The free-edge fabric's energy (knitsim/mechanics/free_boundary.hpp): its gradient against
 // finite differences, the tiled start being the relaxed repeat (every cell's length the repeat's,
 // the interior at rest where only the edges have forces), the same energy on one thread or two,
+// the cast-on and bind-off yarns enclosed by every edge loop and starting clear of the fabric,
 // and the sizes relaxFree refuses.
 
 #include <gtest/gtest.h>
