@@ -174,8 +174,9 @@ TEST(FreeBoundary, EdgeLoopsHoldTheBindOffAndCastOnYarns) {
     const int m = 4, n = 6;
     const StitchPattern pattern(builtinPattern(name));
     mechanics::FreeFabricEnergy energy(pattern, loop, loop.yarnDiameter, repeatOf(name), m, n);
-    // A bind-off and a cast-on yarn, and a selvedge turn between every two courses.
-    EXPECT_EQ(energy.holdingYarnCount(), 2 + (m - 1)) << name;
+    // A bind-off and a cast-on yarn, a selvedge turn between every two courses and the yarn's two
+    // tails turning into the cast-on and bind-off yarns.
+    EXPECT_EQ(energy.holdingYarnCount(), 2 + (m - 1) + 2) << name;
     // They start clear of the fabric: the energy is finite (no pair inside the contact floor) and
     // the smallest distance is a yarn diameter.
     VectorXd g;
@@ -190,7 +191,7 @@ TEST(FreeBoundary, EdgeLoopsHoldTheBindOffAndCastOnYarns) {
     options.throwOnFailure = false;
     const FreeRelaxation start =
         relaxFree(pattern, loop, loop.yarnDiameter, std::nullopt, m, n, options);
-    ASSERT_EQ(start.holdingYarns.size(), 2u + (m - 1));
+    ASSERT_EQ(start.holdingYarns.size(), 2u + (m - 1) + 2);
     const CoursePath& top = start.paths[m - 1][0];
     const CoursePath& bottom = start.paths[0][0];
     for (int j = 0; j < n; ++j) {

@@ -581,6 +581,50 @@ void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, dou
 // (a U of the course spacing's width outside the fabric). As yarn it bends and has contact, so
 // that no other yarn can pass between the two courses there (a rope, which has none, lets the
 // courses' ends slip out of their loops).
+void addTurn(FreeEnergy& energy, const VecX& x, int a, bool endA, int b, bool endB, std::vector<V3>& controls,
+             std::vector<double>& targets, double L) {
+  const auto at = [&](int yi, bool end) {
+    const FreeEnergy::Yarn& y = energy.yarns[idx(yi)];
+    const double u = end ? y.knots[idx(y.controls)] : y.knots[3];
+    const auto p = energy.curvePoint(x, yi, u);
+    return std::pair{p[0], V3((end ? 1.0 : -1.0) * p[1].normalized())};  // outward tangent
+  };
+  const auto [pa, ta] = at(a, endA);
+  const auto [pb, tb] = at(b, endB);
+  const double h = 0.67 * (pb - pa).norm();
+  const std::array<V3, 4> bez{pa, pa + h * ta, pb + h * tb, pb};
+  const auto curve = [&](double u) {
+    const double t = std::clamp(u, 0.0, 1.0), s1 = 1.0 - t;
+    V3 p = s1 * s1 * s1 * bez[0] + 3.0 * s1 * s1 * t * bez[1] + 3.0 * s1 * t * t * bez[2] + t * t * t * bez[3];
+    const V3 dp = 3.0 * (s1 * s1 * (bez[1] - bez[0]) + 2.0 * s1 * t * (bez[2] - bez[1]) + t * t * (bez[3] - bez[2]));
+    return V3(p + (u - t) * dp);
+  };
+  const FreeEnergy::Yarn& ya = energy.yarns[idx(a)];
+  FreeEnergy::Yarn turn;
+  turn.course = ya.course;
+  turn.slot = ya.slot;
+  turn.holding = true;
+  turn.turnFrom = a;
+  turn.fromEnd = endA;
+  turn.partner = b;
+  turn.toEnd = endB;
+  turn.offset = static_cast<int>(3 * controls.size());
+  const int spans = kCellDataPoints;
+  turn.controls = spans + 3;
+  turn.firstCell = static_cast<int>(targets.size());
+  turn.cells = 1;
+  for (long k = -3; k <= spans + 3; ++k) turn.knots.push_back(static_cast<double>(k) / spans);
+  const size_t first = controls.size();
+  for (long k = -3; k < spans; ++k) controls.push_back(curve(static_cast<double>(k + 2) / spans) * L);
+  // The curve's ends exactly on the two course ends (an unclamped cubic's end is
+  // (P_0 + 4 P_1 + P_2) / 6 of its three end control points): the welds start closed.
+  controls[first + 1] = (6.0 * pa * L - controls[first] - controls[first + 2]) / 4.0;
+  const size_t last = controls.size() - 1;
+  controls[last - 1] = (6.0 * pb * L - controls[last] - controls[last - 2]) / 4.0;
+  targets.push_back(0.0);  // its start length, set with the samples
+  energy.yarns.push_back(std::move(turn));
+}
+
 void addSelvedgeTurns(FreeEnergy& energy, const VecX& x, std::vector<V3>& controls,
                       std::vector<double>& targets, double L) {
   const size_t count = energy.yarns.size();
@@ -590,74 +634,54 @@ void addSelvedgeTurns(FreeEnergy& energy, const VecX& x, std::vector<V3>& contro
       const FreeEnergy::Yarn& yb = energy.yarns[b];
       if (ya.holding || yb.holding || yb.course != ya.course + 1 || yb.slot != ya.slot) continue;
       const bool end = ya.course % 2 == 0;  // even courses end on the right (their u max)
-      const auto at = [&](size_t yi) {
-        const FreeEnergy::Yarn& y = energy.yarns[yi];
-        const double u = end ? y.knots[idx(y.controls)] : y.knots[3];
-        const auto p = energy.curvePoint(x, static_cast<int>(yi), u);
-        return std::pair{p[0], V3((end ? 1.0 : -1.0) * p[1].normalized())};  // outward tangent
-      };
-      const auto [pa, ta] = at(a);
-      const auto [pb, tb] = at(b);
-      const double h = 0.67 * (pb - pa).norm();
-      const std::array<V3, 4> bez{pa, pa + h * ta, pb + h * tb, pb};
-      const auto curve = [&](double u) {
-        const double t = std::clamp(u, 0.0, 1.0), s1 = 1.0 - t;
-        V3 p = s1 * s1 * s1 * bez[0] + 3.0 * s1 * s1 * t * bez[1] + 3.0 * s1 * t * t * bez[2] + t * t * t * bez[3];
-        const V3 dp = 3.0 * (s1 * s1 * (bez[1] - bez[0]) + 2.0 * s1 * t * (bez[2] - bez[1]) + t * t * (bez[3] - bez[2]));
-        return V3(p + (u - t) * dp);
-      };
-      FreeEnergy::Yarn turn;
-      turn.course = ya.course;
-      turn.slot = ya.slot;
-      turn.holding = true;
-      turn.turnFrom = static_cast<int>(a);
-      turn.fromEnd = end;
-      turn.partner = static_cast<int>(b);
-      turn.toEnd = end;
-      turn.offset = static_cast<int>(3 * controls.size());
-      const int spans = kCellDataPoints;
-      turn.controls = spans + 3;
-      turn.firstCell = static_cast<int>(targets.size());
-      turn.cells = 1;
-      for (long k = -3; k <= spans + 3; ++k) turn.knots.push_back(static_cast<double>(k) / spans);
-      for (long k = -3; k < spans; ++k) controls.push_back(curve(static_cast<double>(k + 2) / spans) * L);
-      targets.push_back(0.0);  // its start length, set with the samples
-      energy.yarns.push_back(std::move(turn));
+      addTurn(energy, x, static_cast<int>(a), end, static_cast<int>(b), end, controls, targets, L);
     }
+  // The yarn's two tails: the first course's start runs on into the cast-on yarn's start (both at
+  // the left), the last course's end (left or right as its course's parity says) into the bind-off
+  // yarn's end on that side: knotted into them, so that no course has a free end to pull out by.
+  for (size_t h = 0; h < count; ++h) {
+    const FreeEnergy::Yarn& thread = energy.yarns[h];
+    if (!thread.holding || thread.partner < 0) continue;
+    const FreeEnergy::Yarn& course = energy.yarns[idx(thread.partner)];
+    const bool side = course.course == 0 ? false : course.course % 2 == 0;
+    addTurn(energy, x, thread.partner, side, static_cast<int>(h), side, controls, targets, L);
+  }
 }
 
-// The arc of every sample along its chain: course 0's yarn, its turn, course 1's (backwards), ...
-// per slot; a yarn outside a chain keeps its own arc.
+// The arc of every sample along its chain: the yarns joined by welds (a course's yarn, its
+// turns, the next course's yarn backwards, ...), walked from an end that no weld holds; a yarn
+// in no chain keeps its own arc.
 void chainArcs(FreeEnergy& energy) {
-  std::vector<double> length(energy.yarns.size(), 0.0);
+  const size_t n = energy.yarns.size();
+  std::vector<double> length(n, 0.0);
   for (const FreeEnergy::Sample& s : energy.samples) length[idx(s.yarn)] += s.weight * s.speed;
-  std::vector<int> turnAfter(energy.yarns.size(), -1);
-  for (size_t t = 0; t < energy.yarns.size(); ++t)
-    if (energy.yarns[t].turnFrom >= 0) turnAfter[idx(energy.yarns[t].turnFrom)] = static_cast<int>(t);
-  const auto assign = [&](int yarn, int chain, bool reversed, double offset) {
-    FreeEnergy::Yarn& y = energy.yarns[idx(yarn)];
-    y.chain = chain;
-    for (int i = y.first; i < y.first + y.count; ++i) {
-      FreeEnergy::Sample& s = energy.samples[idx(i)];
-      s.chain = chain;
-      s.arc = offset + (reversed ? length[idx(yarn)] - s.arc : s.arc);
+  // link[2·yarn + end]: the (yarn, end) welded to it, or -1.
+  std::vector<int> link(2 * n, -1);
+  for (const FreeEnergy::Tie& t : energy.ties)
+    if (t.weld) {
+      link[2 * idx(t.yarnA) + (t.endA ? 1 : 0)] = 2 * t.yarnB + (t.endB ? 1 : 0);
+      link[2 * idx(t.yarnB) + (t.endB ? 1 : 0)] = 2 * t.yarnA + (t.endA ? 1 : 0);
     }
-    return offset + length[idx(yarn)];
-  };
-  for (size_t start = 0; start < energy.yarns.size(); ++start) {
-    const FreeEnergy::Yarn& y0 = energy.yarns[start];
-    if (y0.holding || y0.course != 0) continue;
-    const int chain = static_cast<int>(start);
+  std::vector<bool> done(n, false);
+  for (size_t start = 0; start < 2 * n; ++start) {
+    const size_t y0 = start / 2;
+    if (done[y0] || link[start] >= 0 || link[start ^ 1] < 0) continue;  // a chain's free end
+    const int chain = static_cast<int>(y0);
     double arc = 0.0;
-    int yarn = static_cast<int>(start);
-    bool reversed = false;
-    while (yarn >= 0) {
-      arc = assign(yarn, chain, reversed, arc);
-      const int turn = turnAfter[idx(yarn)];
-      if (turn < 0) break;
-      arc = assign(turn, chain, false, arc);
-      yarn = energy.yarns[idx(turn)].partner;
-      reversed = !reversed;
+    int entry = static_cast<int>(start);  // 2·yarn + the end the chain enters it by
+    while (entry >= 0 && !done[idx(entry / 2)]) {
+      const int yarn = entry / 2;
+      const bool reversed = entry % 2 == 1;  // entered at its end: runs backwards
+      FreeEnergy::Yarn& y = energy.yarns[idx(yarn)];
+      y.chain = chain;
+      for (int i = y.first; i < y.first + y.count; ++i) {
+        FreeEnergy::Sample& s = energy.samples[idx(i)];
+        s.chain = chain;
+        s.arc = arc + (reversed ? length[idx(yarn)] - s.arc : s.arc);
+      }
+      arc += length[idx(yarn)];
+      done[idx(yarn)] = true;
+      entry = link[idx(entry ^ 1)];
     }
   }
 }
@@ -908,11 +932,15 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
   if (options.holding && courses >= 2) {
     addHoldingYarn(energy, x, courses - 1, true, d, startControls, targets, L);
     addHoldingYarn(energy, x, 0, false, d, startControls, targets, L);
+    const auto rebuild = [&] {
+      energy.variables = static_cast<int>(3 * startControls.size());
+      x.resize(energy.variables);
+      for (size_t k = 0; k < startControls.size(); ++k)
+        x.segment<3>(static_cast<Eigen::Index>(3 * k)) = startControls[k] / L;
+    };
+    rebuild();  // the turns into the holding yarns start from their curves
     addSelvedgeTurns(energy, x, startControls, targets, L);
-    energy.variables = static_cast<int>(3 * startControls.size());
-    x.resize(energy.variables);
-    for (size_t k = 0; k < startControls.size(); ++k)
-      x.segment<3>(static_cast<Eigen::Index>(3 * k)) = startControls[k] / L;
+    rebuild();
   }
   // Samples, and the start's cell lengths and arc lengths.
   for (size_t yi = 0; yi < energy.yarns.size(); ++yi) {
@@ -979,10 +1007,14 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
   }
   // Chain arcs: a course's yarn and its turns are one yarn, its arc running on through them.
   chainArcs(energy);
-  // A holding yarn's two ends are tied (knotted) to its course's yarn ends.
+  // A holding yarn's far end (the one no tail runs into) is tied to its course's yarn end there.
   for (size_t a = 0; a < energy.yarns.size(); ++a) {
     if (!energy.yarns[a].holding || energy.yarns[a].turnFrom >= 0) continue;
     for (const bool end : {false, true}) {
+      bool welded = false;
+      for (const FreeEnergy::Tie& w : energy.ties)
+        welded = welded || (w.weld && w.yarnB == static_cast<int>(a) && w.endB == end);
+      if (welded) continue;
       FreeEnergy::Tie tie;
       tie.yarnA = static_cast<int>(a), tie.yarnB = energy.yarns[a].partner;
       tie.endA = tie.endB = end;
@@ -1129,6 +1161,7 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
   VecX x = st.start;
   VecX g = VecX::Zero(x.size());
   FreeEnergy::Terms terms;
+  energy.speedStiffness = options.speedStiffness;
   const double accept = options.gradientTolerance * (1.0 + bendPerCell);
   report.gradientTolerance = accept;
   report.variables = energy.variables;

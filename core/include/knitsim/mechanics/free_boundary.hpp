@@ -57,12 +57,16 @@
 //   passing through it (tests/test_free_boundary.cpp measures the linking of every edge loop
 //   with its yarn). It changes side only inside those loops (between neighbouring loops' legs
 //   there is no room for a yarn), so it weaves with a period of two wales, as a drawthread run
-//   through live loops does; it is a drawthread, not a chain bind-off, its two ends tied to the
-//   ends of its course's yarn by ropes (knots);
+//   through live loops does; it is a drawthread, not a chain bind-off;
 // - a selvedge turn at every course end: course i's yarn runs on into course i + 1's through a
 //   U outside the fabric (a Bézier leaving one end along its tangent and entering the other),
 //   welded to both ends (a stiff spring on the gap); the courses and turns are then one yarn for
 //   the contact's self-exclusion (arc along that chain). These replace the selvedge ropes.
+// - the yarn's two tails: the first course's start runs on, by a turn of the same kind, into the
+//   cast-on yarn's start and the last course's end into the bind-off yarn's end on its side, so
+//   that no course has a free end to be pulled out by (with the tails free, the top course of an
+//   8 × 8 jersey pulled out, dragging the bind-off yarn's end with it). The holding yarns' far
+//   ends are tied by a rope (rest length: the start's distance) to their course's end there.
 // The path of the holding yarns is built for edge loops whose legs face one way (jersey): through
 // rib's knit and purl heads it runs into the fabric, and relaxFree throws NumericalError at the
 // start rather than start there (the contact floor would fall with it).
@@ -107,6 +111,7 @@ struct FreeRelaxOptions {
   int maxIterations = 20000;      //!< LBFGS iterations over every round
   int threads = 2;                //!< worker threads of an energy evaluation (1 or 2)
   bool holding = true;            //!< a cast-on and a bind-off yarn hold the bottom and top
+  double speedStiffness = 1e4;    //!< of the parameter-speed term (the first penalty, EI/L)
   //! False: a run that does not converge returns its state (converged false) instead of throwing.
   bool throwOnFailure = true;
 };
