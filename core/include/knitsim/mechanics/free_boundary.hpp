@@ -71,11 +71,12 @@
 // rib's knit and purl heads it runs into the fabric, and relaxFree throws NumericalError at the
 // start rather than start there (the contact floor would fall with it).
 //
-// Status (jersey, holding): the fabric no longer comes apart (8 × 8 after 3000 iterations: 5.9
-// mm wide from 5.6, the side edges 0.39 mm behind the centre, the top 0.36 and the bottom 0.42
-// mm in front: jersey's curl directions), but it does not settle: its loops deform far from the
-// repeat's and the RMS gradient is still 6.1 against a tolerance of 0.0087, so relaxFree throws
-// (NumericalError, with the extent and curl reached) and Fabric still refuses --boundary free.
+// Status (jersey, held): the fabric no longer comes apart (8 × 8 after 12 000 iterations: 6.1 mm
+// wide from 5.6, the side edges 0.55 mm behind the centre, the top 0.33 and the bottom 0.19 mm
+// in front: jersey's curl directions, as after 3 000), but it does not settle: the top and bottom
+// keep rolling, the energy still falls (3 285 EI/L at 3 000 iterations, 2 456 at 12 000) and the
+// RMS gradient is still 8.4 against a tolerance of 0.0087, so relaxFree throws (NumericalError,
+// with the extent and curl reached) and Fabric still refuses --boundary free.
 
 // The curl, measured on the relaxed data points (mm), with z_col(j) the mean z of wale j's
 // points over all courses and z_row(i) the mean z of course i's points, and z_mid the mean of the
