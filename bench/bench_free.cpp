@@ -29,8 +29,9 @@ void BM_FreeJerseyEnergy(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   const LoopParameters loop;
-  mechanics::FreeFabricEnergy energy(StitchPattern(builtinPattern("jersey")), loop, loop.yarnDiameter,
-                                     jerseyRepeat(), n, n, 4, 1e-3, 0.04, threads);
+  mechanics::FreeFabricEnergy energy(StitchPattern(builtinPattern("jersey")), loop,
+                                     loop.yarnDiameter, jerseyRepeat(), n, n, 4, 1e-3, 0.04,
+                                     threads);
   // Off the tiled start by a little, as a state during the relaxation is.
   Eigen::VectorXd x = energy.startVariables();
   std::mt19937 rng(1);
