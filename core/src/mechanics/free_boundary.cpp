@@ -1314,6 +1314,8 @@ nlohmann::json freeRelaxationToJson(const FreeRelaxation& r) {
       {"yarn_diameter_mm", r.yarnDiameter},
       {"course_spacing_mm", r.courseSpacing},
       {"loop_width_mm", r.loopWidth},
+      {"width_mm", r.width},
+      {"height_mm", r.height},
       {"curl",
        {{"side_mm", r.curl.side},
         {"top_mm", r.curl.top},
