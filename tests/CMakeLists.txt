@@ -82,7 +82,8 @@ add_executable(knitsim_mechanics_pattern_tests test_mechanics_patterns.cpp)
 target_link_libraries(knitsim_mechanics_pattern_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
 gtest_discover_tests(knitsim_mechanics_pattern_tests DISCOVERY_TIMEOUT 60)
 
-# --boundary free: the free fabric's energy (gradient, the tiled start at rest, threads).
+# --boundary free: the free fabric's energy (gradient, the tiled start at rest, threads), the edge
+# loops holding the cast-on and bind-off yarns, and how a held jersey starts to curl.
 add_executable(knitsim_free_boundary_tests test_free_boundary.cpp)
 target_link_libraries(knitsim_free_boundary_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
 gtest_discover_tests(knitsim_free_boundary_tests DISCOVERY_TIMEOUT 60)

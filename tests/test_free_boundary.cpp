@@ -215,6 +215,38 @@ TEST(FreeBoundary, EdgeLoopsHoldTheBindOffAndCastOnYarns) {
   }
 }
 
+// Not the rest shape (relaxFree does not converge yet: docs/validation.md, "Free edges"), but the
+// way a held jersey starts to curl: 1 200 iterations of an 8 × 8 take its top and bottom courses
+// towards the face and bend its side edges towards the back, while it holds together (widened by
+// at most a quarter, a yarn diameter clear, every cell within 1 % of its length). Without the
+// cast-on, bind-off and turns it comes apart instead: twice as wide after 3 000 iterations.
+TEST(FreeBoundary, HeldJerseyStartsToCurlAsJerseyDoes) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes an 8 x 8 fabric: the optimised build only";
+  const LoopParameters loop;
+  const StitchPattern jersey(builtinPattern("jersey"));
+  FreeRelaxOptions options;
+  options.maxIterations = 1200;
+  options.throwOnFailure = false;
+  const FreeRelaxation start = [&] {
+    FreeRelaxOptions none = options;
+    none.maxIterations = 0;
+    return relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 8, 8, none);
+  }();
+  const FreeRelaxation r = relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 8, 8, options);
+  const std::string state =
+      "8 x 8 jersey, 1200 iterations, default loop: curl side " + std::to_string(r.curl.side) +
+      " mm (curvature " + std::to_string(r.curl.sideCurvature) + "/mm), top " +
+      std::to_string(r.curl.top) + ", bottom " + std::to_string(r.curl.bottom) + " mm, width " +
+      std::to_string(r.width) + " of " + std::to_string(start.width) + " mm";
+  EXPECT_GT(r.curl.top, 0.1) << state;
+  EXPECT_GT(r.curl.bottom, 0.1) << state;
+  EXPECT_LT(r.curl.sideCurvature, 0.0) << state;
+  EXPECT_LT(r.width, 1.25 * start.width) << state;
+  EXPECT_GE(r.clearance, loop.yarnDiameter * (1.0 - options.clearanceMargin)) << state;
+  EXPECT_LT(r.maxStretch, 0.01) << state;
+  EXPECT_EQ(r.paths.size(), 8u);
+}
+
 TEST(FreeBoundary, RefusesFabricsOutsideItsSizes) {
   const LoopParameters loop;
   const StitchPattern jersey(builtinPattern("jersey"));
