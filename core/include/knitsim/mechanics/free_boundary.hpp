@@ -15,11 +15,12 @@
 //     + Σ_cells λ_c g_c + μ/2 g_c²                  length, g_c = (ℓ_c - L_c) / L_c, augmented
 //                                                   Lagrangian, the multipliers started at the
 //                                                   tiled start's yarn tension (least squares)
-//     + Σ λ_s g_s + μ/2 g_s²                         selvedges, g_s = (|S_i - S_{i+1}| - s_i) / s_i
+//     + Σ λ_s g_s + μ/2 g_s²                         ropes, g_s = (|S_i - S_{i+1}| - s_i) / s_i
+//     + Σ k/2 |S_i - T_i|²                          welds (held edges: a turn's end on a course's)
 //     + μ/2 Σ w ((|C'(u)| - |C'_0(u)|) / |C'_0(u)|)²   the yarn's speed along its parameter
 // The selvedge: knitted flat, the yarn of course i turns at the end where course i finished into
-// course i + 1 (course 0 ends on the right, course 1 on the left, ...). That turn is modelled as
-// an inextensible rope between the two course ends at that side (rest length their distance in
+// course i + 1 (course 0 ends on the right, course 1 on the left, ...). Without the held edges
+// below (FreeRelaxOptions::holding false) that turn is modelled as an inextensible rope between the two course ends at that side (rest length their distance in
 // the tiled start, no bending of its own), held by the same augmented Lagrangian as a cell and
 // started at the tension of the cells it joins, so that it carries the yarn's tension round the
 // selvedge. The speed term is zero at the start (and so leaves the tiled equilibrium alone); it
