@@ -1163,8 +1163,10 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   } catch (const NumericalError&) {
     // The contact acts between samples, and where the yarn's parameter has stretched the curves
     // come closer between samples than the samples do (tight jersey at d/L 0.0725: 6 % of d).
-    // Such a failure is the sampling's, not the fabric's: once more with twice the samples.
-    if (gap <= 0.01 || options.samplesPerSpan >= 8) throw;
+    // Such a failure of a jersey is the sampling's, not the fabric's: once more with twice the
+    // samples. Not for other patterns: their failures are traced to other causes (held loops
+    // sliding without friction), and seed with 8 samples reaches a folded state, 15·d thick.
+    if (!plainJersey(pattern) || gap <= 0.01 || options.samplesPerSpan >= 8) throw;
   }
   PhysicalRelaxOptions finer = options;
   finer.samplesPerSpan = std::min(8, 2 * options.samplesPerSpan);

@@ -132,8 +132,9 @@ inline constexpr double kJerseyJamRatio = 13.75;
 //! shortestStitchLength, and NumericalError (with the gradient norm, clearance and stretch
 //! reached) when it does not converge or the crossing order changed, unless
 //! options.acceptFeasible and a feasible state was reached (then that state, marked Feasible).
-//! A run that fails while the curves come closer between contact samples than the samples do
-//! (by more than 1 % of d) is run again from the start with twice the samples (at most 8 a span);
+//! A plain jersey's run that fails while the curves come closer between contact samples than the
+//! samples do (by more than 1 % of d) is run again from the start with twice the samples (at most
+//! 8 a span);
 //! PhysicalRelaxation::samplesPerSpan says which run gave the result.
 [[nodiscard]] PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParameters& loop,
                                                double yarnDiameter,
