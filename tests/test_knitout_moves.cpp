@@ -525,14 +525,86 @@ TEST(KnitoutMoves, AnalyzeFindsTheClosestPairOfLoopsMovedFar) {
   EXPECT_LE(c.distance, sampled + 1e-9) << "the closest pair: " << where;
 }
 
-TEST(KnitoutMoves, RelaxIsRefused) {
+// --- A bare --relax ---------------------------------------------------------------------------------
+
+// The yarn along one cell (a polyline of many samples: drawn and relaxed alike measured so).
+double cellLength(const Fabric& f, int course, int wale) {
+  const Stretch s = cellStretch(f, course, wale, 2000);
+  double len = 0.0;
+  for (size_t k = 1; k < s.points.size(); ++k) len += (s.points[k] - s.points[k - 1]).norm();
+  return len;
+}
+
+// A bare --relax on moved loops: anchored clearing of the drawn body (docs/knitout.md). The yarns
+// clear d (the relaxation's refined distance, and the test's sampled lower bound within its
+// sampling error), every cell keeps the yarn it was drawn with, and the swatch's crossing orders and
+// stacks are as drawn.
+void checkRelaxedSwatch(const fs::path& program, const Swatch& s) {
+  const std::string what = describe(s) + " relaxed";
   FabricSpec spec;
   setSpecField(spec, "relax", "true");
+  const Fabric f = knitoutFabric(program, spec);
+  const Fabric drawn = knitoutFabric(program);
+  ASSERT_TRUE(f.physicalRelaxation()) << what;
+  const PhysicalRelaxation& r = *f.physicalRelaxation();
+  const double d = f.loop().yarnDiameter;
+  EXPECT_GT(r.anchor, 0.0) << what;
+  EXPECT_GE(r.clearance, d * (1.0 - 1e-3)) << what;
+  EXPECT_LE(r.maxStretch, 1e-3) << what;
+  ASSERT_EQ(f.courses(), drawn.courses()) << what;
+  ASSERT_EQ(f.wales(), drawn.wales()) << what;
+  double worst = 0.0;
+  for (int i = 0; i < f.courses(); ++i)
+    for (int j = 0; j < f.wales(); ++j)
+      worst = std::max(worst, std::abs(cellLength(f, i, j) / cellLength(drawn, i, j) - 1.0));
+  EXPECT_LT(worst, 2e-3) << what << ": a cell's yarn length changed";
+  checkLegsThroughHeads(f, what);
+  for (const Cable& cb : s.cables) checkCable(f, cb, what);
+  for (const Decrease& dc : s.decreases) checkDecrease(f, dc, what);
+  test::checkCoursesC2(f, what);
+  // knitsim analyze's clearance (refined on the curves) agrees with the relaxation's; the test's
+  // sampled bound lies below the true distance by up to a fine sample's step, which grows where
+  // the relaxed yarn runs fast in its parameter (up to about 0.12·d here).
+  const Clearance c = patternClearance(f);
+  EXPECT_GE(c.distance, d * (1.0 - 1e-3)) << what;
+  std::string where;
+  const double gap = clearance(f, d, &where);
+  if (std::getenv("KNITSIM_MOVES_CLEARANCE"))
+    std::cout << what << ": clearance " << c.distance / d << " d (analyze), " << r.clearance / d
+              << " d (relaxation), " << gap / d << " d (sampled bound), stretch " << r.maxStretch
+              << ", cells within " << worst << " of their drawn length, " << r.seconds << " s\n";
+  EXPECT_GE(gap, 0.8 * d) << what << ": " << where;
+}
+
+// Small swatches (the hand-written programs take minutes: docs/knitout.md): a 2×2 cable, the
+// right pair in front, and a decrease, the moved loop at the bottom of the stack (in front).
+TEST(KnitoutMoves, BareRelaxClearsACable) {
+  if (!kOptimizedBuild) GTEST_SKIP() << "relaxed in the optimised build only";
+  TempDir dir;
+  const Swatch s{6, 4, {{2, 2, false}}, {}};
+  const fs::path program = dir.path() / "cable.k";
+  std::ofstream(program) << programOf(s);
+  checkRelaxedSwatch(program, s);
+}
+
+TEST(KnitoutMoves, BareRelaxClearsADecrease) {
+  if (!kOptimizedBuild) GTEST_SKIP() << "relaxed in the optimised build only";
+  TempDir dir;
+  const Swatch s{6, 4, {}, {{2, 4, -1, true}}};
+  const fs::path program = dir.path() / "decrease.k";
+  std::ofstream(program) << programOf(s);
+  checkRelaxedSwatch(program, s);
+}
+
+TEST(KnitoutMoves, FreePhysicalRelaxIsRefused) {
+  // The repeat is the whole body wrapped round: only the anchored clearing of a bare --relax.
+  FabricSpec spec;
+  setSpecField(spec, "relax", "physical");
   try {
     static_cast<void>(knitoutFabric(kData / "cable-2x2.k", spec));
-    FAIL() << "--relax on moved loops should be refused";
+    FAIL() << "--relax=physical on moved loops should be refused";
   } catch (const InvalidParameterError& e) {
-    EXPECT_NE(std::string(e.what()).find("relax"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--relax=physical"), std::string::npos) << e.what();
   }
 }
 

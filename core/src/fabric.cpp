@@ -193,9 +193,12 @@ Fabric::Fabric(FabricSpec spec)
     checkTwoLayer(spec_);
     spec_.relaxedRepeat.reset();
     paths_ = twoLayerCoursePaths(*spec_.twoLayer, spec_.loop, largestDiameter(spec_));
-  } else if (spec_.loopMoves && spec_.relax) {
+  } else if (spec_.loopMoves && spec_.relax && spec_.relaxMode == RelaxMode::Physical) {
+    // Its repeat is the whole body wrapped round: a free relaxation of that is no fabric's.
     throw InvalidParameterError("relax", "the moved loops of " + spec_.knitoutFile +
-                                             " are not relaxed yet: leave out --relax");
+                                             " are cleared by a bare --relax (anchored to the drawn "
+                                             "loops), not relaxed freely: use --relax, not "
+                                             "--relax=physical");
   } else if (spec_.relaxesPhysically(pattern_.isJersey())) {
     relaxPhysically();
   } else {
@@ -303,9 +306,11 @@ void Fabric::relaxPhysically() {
         if ((t == StitchType::Tuck || t == StitchType::Miss) && spec_.relaxMode == RelaxMode::Clear)
           options.anchor = 1.0;
       }
+    // Moved loops (a knitout body, wrapped round as its repeat): cleared near where they are drawn.
+    if (spec_.loopMoves) options.anchor = 1.0, options.quickContinuation = true;
     // A given stitch length is the yarn fed per needle: held to 0.05 % a cell.
     if (spec_.stitchLength) options.maxStretch = 5e-4;
-    made->report = relaxPhysical(pattern_, spec_.loop, d, spec_.stitchLength, options);
+    made->report = relaxPhysical(pattern_, spec_.loop, d, spec_.stitchLength, options, spec_.loopMoves.get());
     // The relaxed loop: W and C from the period; H and T scaled by the yarns' extent in y and z.
     const auto extent = [](const std::vector<std::vector<CoursePath>>& rows, int axis) {
       double e = 0.0;
@@ -317,7 +322,7 @@ void Fabric::relaxPhysically() {
         }
       return e;
     };
-    const auto before = coursePaths(pattern_, spec_.loop);
+    const auto before = coursePaths(pattern_, spec_.loop, zeroDisplacements(), spec_.loopMoves.get());
     LoopParameters out = spec_.loop;
     const PhysicalRelaxation& r = made->report;
     out.loopWidth = r.repeatWidth / pattern_.columns();

@@ -117,15 +117,42 @@ void gaussLegendre(int n, std::vector<double>& x, std::vector<double>& w) {
 // start of the physical relaxation moves the foot of such a loop to the other side of the old
 // legs: z += (σ_below - σ)/2 · (T + d) · max(0, 1 - y / (0.3 H)), σ = +1 knit, -1 purl, which
 // leaves the legs where they cross the old head (y ≈ H - C) as they were.
+// The largest number of needle pitches a loop of `moves` is moved by (0 without moves).
+int widestShift(const LoopMoves* moves) {
+  int widest = 0;
+  if (moves)
+    for (const CellMove& m : moves->cells) widest = std::max(widest, std::abs(m.shift));
+  return widest;
+}
+
+// The column of the row below (i - 1) whose loop ends on needle j before (i, j) is pulled through
+// it, the cell right below first: j itself without moves; with them the first loop moved onto j
+// (a stack has several, the others found by the caller), or none (-1: an eyelet's loop).
+int parentColumn(const LoopMoves* moves, int widest, long i, long j) {
+  if (!moves) return static_cast<int>(j);
+  for (int k = 0; k <= widest; ++k)
+    for (const int v : {static_cast<int>(j) - k, static_cast<int>(j) + k}) {
+      if (moves->at(i - 1, v).shift == j - v) return v;
+      if (k == 0) break;
+    }
+  return -1;
+}
+
 std::vector<std::vector<CoursePath>> interlacedStart(const StitchPattern& pattern, const LoopParameters& loop,
-                                                     std::vector<std::vector<CoursePath>> paths) {
+                                                     std::vector<std::vector<CoursePath>> paths,
+                                                     const LoopMoves* moves) {
   const auto face = [](StitchType t) { return t == StitchType::Knit ? 1 : t == StitchType::Purl ? -1 : 0; };
+  const int widest = widestShift(moves);
   for (int i = 0; i < pattern.rows(); ++i)
     for (CoursePath& path : paths[idx(i)]) {
       bool moved = false;
       for (int j = 0; j < path.columns(); ++j) {
         const int self = face(path.cells[idx(j)]);
-        const int below = face(pattern.stitch(i - 1 + pattern.rows(), j));
+        // A moved loop's child is on another needle: the face of the loop pulled through is that
+        // of the loop moved onto this needle (none for an eyelet's loop).
+        const int from = parentColumn(moves, widest, i, j);
+        if (from < 0) continue;
+        const int below = face(pattern.stitch(i - 1 + pattern.rows(), from));
         if (self == 0 || below == 0 || self == below) continue;
         for (int k = 0; k < kCellDataPoints; ++k) {
           Vec3& p = path.dataPoints[idx(j) * kCellDataPoints + idx(k)];
@@ -204,7 +231,7 @@ namespace mechanics {
 
 RepeatEnergy::RepeatEnergy(const std::vector<std::vector<CoursePath>>& start, double scale,
                            std::vector<std::vector<double>> cellTargets, double yarnDiameter,
-                           int samplesPerSpan)
+                           int samplesPerSpan, const LoopMoves* moves)
     : targets_(std::move(cellTargets)), rows_(static_cast<int>(start.size())), scale_(scale),
       diameter_(yarnDiameter) {
   if (samplesPerSpan < 1 || samplesPerSpan > 16)
@@ -288,10 +315,10 @@ RepeatEnergy::RepeatEnergy(const std::vector<std::vector<CoursePath>>& start, do
   }
   // Two stretches of one yarn closer along it than this are neighbours, not a contact.
   selfExclusion_ = 3.0 * diameter_;
-  buildSidePairs();
+  buildSidePairs(moves);
 }
 
-void RepeatEnergy::buildSidePairs() {
+void RepeatEnergy::buildSidePairs(const LoopMoves* moves) {
   // The stitch graph's leg/head crossings: the legs of a knit or purl at (i, j) (its cell without
   // the tenth at each end, the feet) against the head of the loop it is pulled through, and of
   // every tuck held with that loop (the top 0.2126 of an ordinary loop's height, Table I's P3 ..
@@ -321,6 +348,20 @@ void RepeatEnergy::buildSidePairs() {
         return static_cast<int>(yi);
     return -1;
   };
+  // With moved loops the heads a loop is pulled through are those that ended on its needle: the
+  // loops of the row below whose shift takes them to column c (several for a stack, none for an
+  // eyelet's loop); a loop's head samples are those of the cell it was made in.
+  if (moves && (moves->rows != rows_ || (!yarns_.empty() && moves->columns != yarns_.front().columns)))
+    throw InvalidInputError("the moves are not the repeat's cells");
+  const int widest = widestShift(moves);
+  const auto parents = [&](int r, int c) {
+    std::vector<int> from;
+    if (!moves) return std::vector<int>{c};
+    const int columns = moves->columns;
+    for (int v = c - widest; v <= c + widest; ++v)
+      if (moves->at(r, v).shift == c - v) from.push_back(((v % columns) + columns) % columns);
+    return from;
+  };
   for (size_t yi = 0; yi < yarns_.size(); ++yi) {
     const Yarn& up = yarns_[yi];
     for (int c = 0; c < up.columns; ++c) {
@@ -337,14 +378,21 @@ void RepeatEnergy::buildSidePairs() {
         const int rr = static_cast<int>(r - floorDiv(r, rows_) * rows_);
         const int sy = static_cast<int>(floorDiv(r, rows_));  // the lower yarn's repeat in y
         const int lo = looper(rr, c);
-        if (lo < 0) continue;  // every yarn misses: the loop below is held
-        const Yarn& down = yarns_[idx(lo)];
-        const double top = extent[idx(lo)][idx(c)][1];
-        for (int i = down.first; i < down.first + down.count; ++i) {
-          if (samples_[idx(i)].cell != c || p[idx(i)].y() < top - 0.2126 * height) continue;
-          for (int a : legs) sides_.push_back({a, i, sy, sigma});
+        bool found = false;
+        for (const int v : parents(rr, c)) {
+          const int from = looper(rr, v);
+          if (from < 0) continue;  // every yarn misses: the loop below is held
+          found = true;
+          const Yarn& down = yarns_[idx(from)];
+          const double top = extent[idx(from)][idx(v)][1];
+          for (int i = down.first; i < down.first + down.count; ++i) {
+            if (samples_[idx(i)].cell != v || p[idx(i)].y() < top - 0.2126 * height) continue;
+            for (int a : legs) sides_.push_back({a, i, sy, sigma});
+          }
         }
-        if (startPaths_[idx(lo)].cells[idx(c)] != StitchType::Tuck) break;
+        if (!found && lo < 0) continue;  // every yarn misses: the loop below is held
+        // No head ended here (an eyelet's loop), or a loop that is no tuck: none further down.
+        if (!found || startPaths_[idx(lo)].cells[idx(c)] != StitchType::Tuck) break;
       }
     }
   }
@@ -877,7 +925,7 @@ StageResult minimize(Objective& f, VecX& x, int maxIterations, double tolerance)
 
 PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParameters& loop,
                                  double yarnDiameter, std::optional<double> stitchLength,
-                                 const PhysicalRelaxOptions& options) {
+                                 const PhysicalRelaxOptions& options, const LoopMoves* moves) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto elapsed = [t0] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -897,11 +945,12 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
   // Start: the geometry stage's paths for these parameters.
   LoopParameters startLoop = loop;
   startLoop.yarnDiameter = yarnDiameter;
-  const auto geometry = coursePaths(pattern, startLoop);
-  const auto start = interlacedStart(pattern, startLoop, smoothFloats(pattern, startLoop, geometry));
-  // Each cell's yarn: a knit or purl holds L; tucks, misses and held loops their length in the
-  // geometry stage (before the interlacing moves their feet and the floats are smoothed) scaled by
-  // L over the Table I loop's.
+  const auto geometry = coursePaths(pattern, startLoop, zeroDisplacements(), moves);
+  const auto start = interlacedStart(pattern, startLoop, smoothFloats(pattern, startLoop, geometry), moves);
+  // Each cell's yarn: a knit or purl holds L; tucks, misses, held loops and moved loops their
+  // length in the geometry stage (before the interlacing moves their feet and the floats are
+  // smoothed) scaled by L over the Table I loop's. A moved loop's lean lengthens it: it keeps that
+  // yarn (on a machine the transfer draws it from the loops beside; not modelled).
   std::vector<std::vector<double>> targets;
   for (const auto& row : geometry)
     for (const CoursePath& path : row) {
@@ -925,7 +974,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
 
   // In units of L: the start geometry divided by the Table I loop's length is the Table I shape
   // at length L (a knit cell's yarn is 1 long).
-  RepeatEnergy energy(start, tableLength, targets, yarnDiameter / L, options.samplesPerSpan);
+  RepeatEnergy energy(start, tableLength, targets, yarnDiameter / L, options.samplesPerSpan, moves);
   VecX x = energy.startVariables();
   const Eigen::Index wi = x.size() - 2, ci = x.size() - 1;
   x[ci] = loop.courseSpacing / tableLength;
@@ -1006,6 +1055,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
     } else {
       floor = std::max(floorNow, std::min(finalFloor + floorBoost, 0.97 * rmin));
       activation = std::min(finalActivation + floorBoost, std::max(1.3 * rmin, floor * 1.2));
+      if (options.quickContinuation) activation = finalActivation + floorBoost;
       if (activation <= floor * 1.001) activation = floor * 1.05;
     }
     floorNow = floor;
@@ -1019,7 +1069,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
       f.bestEnergy = kInf;
       f.penalty = penalty;
       const int budget = std::min(options.maxIterations - iterations, finalStage ? 3000 : options.stageIterations);
-      const StageResult r = minimize(f, x, budget, tolerance);
+      const StageResult r = minimize(f, x, budget, options.quickContinuation && !finalStage ? accept : tolerance);
       iterations += r.iterations;
       gradientNorm = r.gradientNorm;
       stretch = energy.stretch(x);

@@ -48,6 +48,7 @@
 
 #include "knitsim/geometry/loop_model.hpp"
 #include "knitsim/geometry/stitch_geometry.hpp"
+#include "knitsim/stitch/loop_moves.hpp"
 #include "knitsim/stitch/stitch_pattern.hpp"
 
 namespace knitsim {
@@ -74,6 +75,11 @@ struct PhysicalRelaxOptions {
   //! An anchor to the start (RepeatEnergy::anchor), for a bare --relax on a chart with tucks or
   //! misses: every yarn moved by d everywhere costs this times the start's bending energy. 0: off.
   double anchor = 0.0;
+  //! A shorter radius continuation for a many-cell repeat held by the anchor (a knitout body with
+  //! moved loops): the contact of every stage acts out to the final radius d·(1 + activation) at
+  //! once (its floor still following the smallest distance reached), and the stages before the
+  //! final one stop at the acceptance gradient instead of 100 times below it.
+  bool quickContinuation = false;
 };
 
 //! What a returned relaxation is: a stationary point of the energy (the gradient test passed), or
@@ -121,10 +127,16 @@ struct PhysicalRelaxation {
 //! shortestStitchLength, and NumericalError (with the gradient norm, clearance and stretch
 //! reached) when it does not converge or the crossing order changed, unless
 //! options.acceptFeasible and a feasible state was reached (then that state, marked Feasible).
+//! `moves` (a knitout body's moved loops, its rows and columns the pattern's): the start is the
+//! moved-loop geometry (coursePaths with the moves), each moved cell holds its start length scaled
+//! like the rest, and the crossing sides pair a loop's legs with the heads that ended on its
+//! needle (none for an eyelet's loop). Meant to be anchored (options.anchor): the repeat is the
+//! whole body, wrapped.
 [[nodiscard]] PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParameters& loop,
                                                double yarnDiameter,
                                                std::optional<double> stitchLength = std::nullopt,
-                                               const PhysicalRelaxOptions& options = {});
+                                               const PhysicalRelaxOptions& options = {},
+                                               const LoopMoves* moves = nullptr);
 
 //! {"bending_energy", "contact_energy", "length_energy", "gradient_norm", "gradient_tolerance",
 //! "iterations", "stages", "seconds", "converged", "accepted" ("stationary" or "feasible"), "anchor",
@@ -140,9 +152,11 @@ namespace mechanics {
 class RepeatEnergy {
  public:
   //! `start` in mm is divided by `scale` for the variables. `cellTargets[y][c]`: the yarn length
-  //! yarn y must hold in its cell c, and `yarnDiameter`, in those units.
+  //! yarn y must hold in its cell c, and `yarnDiameter`, in those units. `moves`: the loops a
+  //! knitout body moved (the crossing sides pair each loop's legs with the heads on its needle).
   RepeatEnergy(const std::vector<std::vector<CoursePath>>& start, double scale,
-               std::vector<std::vector<double>> cellTargets, double yarnDiameter, int samplesPerSpan);
+               std::vector<std::vector<double>> cellTargets, double yarnDiameter, int samplesPerSpan,
+               const LoopMoves* moves = nullptr);
 
   [[nodiscard]] Eigen::VectorXd startVariables() const { return start_; }
   [[nodiscard]] int yarnCount() const noexcept { return static_cast<int>(yarns_.size()); }
@@ -155,7 +169,8 @@ class RepeatEnergy {
   double contact(const Eigen::VectorXd& x, Eigen::VectorXd& g, double floor, double activation,
                  double stiffness) const;
   //! The crossing sides of the stitch graph: at every pair of a leg sample of a knit (purl) and a
-  //! sample of the head it is pulled through (and of the tucks held with it) within `radius` of
+  //! sample of the head it is pulled through (every head of a stack moved onto its needle, none
+  //! for an eyelet's loop; and the tucks held with it) within `radius` of
   //! each other in the xy projection, k c² max(0, c·radius/2 - σ Δz)² with c = 1 - r²/radius²,
   //! σ = +1 for a knit, -1 for a purl, Δz = z_leg - z_head: zero wherever the legs lie on their
   //! side of the head (docs/patterns.md) at least `radius` from it.
@@ -222,7 +237,7 @@ class RepeatEnergy {
     int sy;     // the head's yarn moved by sy repeats in y
     int sigma;  // +1: the leg in front (+z), -1: behind
   };
-  void buildSidePairs();
+  void buildSidePairs(const LoopMoves* moves);
   void positions(const Eigen::VectorXd& x, std::vector<Eigen::Vector3d>& p, int order) const;
   void addPoint(Eigen::VectorXd& g, const Basis& b, const std::array<double, 4>& w,
                 const Eigen::Vector3d& d) const;
