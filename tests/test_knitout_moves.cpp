@@ -564,7 +564,7 @@ void checkRelaxedSwatch(const fs::path& program, const Swatch& s) {
   test::checkCoursesC2(f, what);
   // knitsim analyze's clearance (refined on the curves) agrees with the relaxation's; the test's
   // sampled bound lies below the true distance by up to a fine sample's step, which grows where
-  // the relaxed yarn runs fast in its parameter (up to about 0.12·d here).
+  // the relaxed yarn runs fast in its parameter (up to about 0.18·d here).
   const Clearance c = patternClearance(f);
   EXPECT_GE(c.distance, d * (1.0 - 1e-3)) << what;
   std::string where;
