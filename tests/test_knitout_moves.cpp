@@ -10,7 +10,9 @@
 // - every course is one C² yarn; yarns of different courses, and loops of one course that are not
 //   neighbours along it, keep a clearance of at least kClearanceFraction·d;
 // - the chart and the stitch graph are what the program knits, and the fabric's cells are the
-//   body's; a program without moved loops is drawn as before.
+//   body's; a program without moved loops is drawn as before;
+// - a bare --relax clears d on a small cable and decrease swatch, every cell keeping its drawn
+//   yarn length, with the crossing orders and stacks above kept (--relax=physical is refused).
 
 #include <gtest/gtest.h>
 

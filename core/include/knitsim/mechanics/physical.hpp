@@ -12,7 +12,8 @@
 //                                                    (-1) legs against the head it is pulled
 //                                                    through, where they meet in xy (side())
 //     [+ k_a Σ w |X - X_start|²                      only for a bare --relax on a chart with
-//                                                    tucks or misses: an anchor to the start,
+//                                                    tucks or misses or a knitout body with
+//                                                    moved loops: an anchor to the start,
 //                                                    PhysicalRelaxOptions::anchor (anchor())]
 // over the control points of every yarn AND the repeat's width and course spacing: the period
 // is free (periodic boundary with zero stress), so the fabric finds its own width and length.
@@ -73,7 +74,8 @@ struct PhysicalRelaxOptions {
   bool acceptFeasible = false;
   double feasibleStretch = 1e-3;  //!< the stitch length held to 0.1 % in a feasible state
   //! An anchor to the start (RepeatEnergy::anchor), for a bare --relax on a chart with tucks or
-  //! misses: every yarn moved by d everywhere costs this times the start's bending energy. 0: off.
+  //! misses or on moved loops: every yarn moved by d everywhere costs this times the start's
+  //! bending energy. 0: off.
   double anchor = 0.0;
   //! A shorter radius continuation for a many-cell repeat held by the anchor (a knitout body with
   //! moved loops): the contact of every stage acts out to the final radius d·(1 + activation) at
