@@ -286,7 +286,9 @@ void Fabric::relaxPhysically() {
     throw InvalidParameterError("boundary", "free edges are not implemented yet; use periodic");
   const double d = largestDiameter(spec_);
   std::shared_ptr<const RelaxedRepeat> carried = spec_.relaxedRepeat;
-  if (!carried || !fits(*carried, spec_, pattern_, d)) {
+  // Moved loops are not in the chart (a cable crossing either way has the same cells): a carried
+  // relaxation cannot be told to fit them, so they are relaxed again.
+  if (!carried || spec_.loopMoves || !fits(*carried, spec_, pattern_, d)) {
     auto made = std::make_shared<RelaxedRepeat>();
     made->input = spec_.loop;
     made->yarnDiameter = d;
