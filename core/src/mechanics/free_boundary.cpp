@@ -413,6 +413,11 @@ class FreeEnergy {
     positions(x);
     std::array<std::vector<std::array<int, 2>>, 2> found;
     pairs(cutoff, found);
+    return nearest(found, cutoff);
+  }
+
+  // The least distance of the sampled pairs `found` (at positions()), at most cutoff.
+  [[nodiscard]] double nearest(const std::array<std::vector<std::array<int, 2>>, 2>& found, double cutoff) const {
     double best = cutoff;
     for (const auto& half : found)
       for (const auto& q : half) best = std::min(best, (P_[idx(q[0])] - P_[idx(q[1])]).norm());
@@ -425,9 +430,7 @@ class FreeEnergy {
     positions(x);
     std::array<std::vector<std::array<int, 2>>, 2> found;
     pairs(cutoff, found);
-    double sampled = cutoff;
-    for (const auto& half : found)
-      for (const auto& q : half) sampled = std::min(sampled, (P_[idx(q[0])] - P_[idx(q[1])]).norm());
+    const double sampled = nearest(found, cutoff);
     double best = sampled;
     for (const auto& half : found)
       for (const auto& q : half) {

@@ -125,17 +125,20 @@ int widestShift(const LoopMoves* moves) {
   return widest;
 }
 
-// The column of the row below (i - 1) whose loop ends on needle j before (i, j) is pulled through
-// it, the cell right below first: j itself without moves; with them the first loop moved onto j
-// (a stack has several, the others found by the caller), or none (-1: an eyelet's loop).
-int parentColumn(const LoopMoves* moves, int widest, long i, long j) {
-  if (!moves) return static_cast<int>(j);
+// The columns of row `below` whose loops end on needle j, wrapped into the repeat and the cell
+// right below first: j itself without moves; with them every loop moved onto j (several for a
+// stack, none for an eyelet's loop, whose needle a transfer emptied).
+std::vector<int> parentColumns(const LoopMoves* moves, int widest, long below, long j) {
+  if (!moves) return {static_cast<int>(j)};
+  std::vector<int> from;
+  const int columns = moves->columns;
   for (int k = 0; k <= widest; ++k)
-    for (const int v : {static_cast<int>(j) - k, static_cast<int>(j) + k}) {
-      if (moves->at(i - 1, v).shift == j - v) return v;
+    for (const long v : {j - k, j + k}) {
+      if (moves->at(below, v).shift == j - v)
+        from.push_back(static_cast<int>(((v % columns) + columns) % columns));
       if (k == 0) break;
     }
-  return -1;
+  return from;
 }
 
 std::vector<std::vector<CoursePath>> interlacedStart(const StitchPattern& pattern, const LoopParameters& loop,
@@ -150,9 +153,9 @@ std::vector<std::vector<CoursePath>> interlacedStart(const StitchPattern& patter
         const int self = face(path.cells[idx(j)]);
         // A moved loop's child is on another needle: the face of the loop pulled through is that
         // of the loop moved onto this needle (none for an eyelet's loop).
-        const int from = parentColumn(moves, widest, i, j);
-        if (from < 0) continue;
-        const int below = face(pattern.stitch(i - 1 + pattern.rows(), from));
+        const std::vector<int> from = parentColumns(moves, widest, i - 1, j);
+        if (from.empty()) continue;
+        const int below = face(pattern.stitch(i - 1 + pattern.rows(), from.front()));
         if (self == 0 || below == 0 || self == below) continue;
         for (int k = 0; k < kCellDataPoints; ++k) {
           Vec3& p = path.dataPoints[idx(j) * kCellDataPoints + idx(k)];
@@ -354,14 +357,6 @@ void RepeatEnergy::buildSidePairs(const LoopMoves* moves) {
   if (moves && (moves->rows != rows_ || (!yarns_.empty() && moves->columns != yarns_.front().columns)))
     throw InvalidInputError("the moves are not the repeat's cells");
   const int widest = widestShift(moves);
-  const auto parents = [&](int r, int c) {
-    std::vector<int> from;
-    if (!moves) return std::vector<int>{c};
-    const int columns = moves->columns;
-    for (int v = c - widest; v <= c + widest; ++v)
-      if (moves->at(r, v).shift == c - v) from.push_back(((v % columns) + columns) % columns);
-    return from;
-  };
   for (size_t yi = 0; yi < yarns_.size(); ++yi) {
     const Yarn& up = yarns_[yi];
     for (int c = 0; c < up.columns; ++c) {
@@ -379,7 +374,7 @@ void RepeatEnergy::buildSidePairs(const LoopMoves* moves) {
         const int sy = static_cast<int>(floorDiv(r, rows_));  // the lower yarn's repeat in y
         const int lo = looper(rr, c);
         bool found = false;
-        for (const int v : parents(rr, c)) {
+        for (const int v : parentColumns(moves, widest, rr, c)) {
           const int from = looper(rr, v);
           if (from < 0) continue;  // every yarn misses: the loop below is held
           found = true;
