@@ -4,19 +4,23 @@
 // - a cable's two groups cross where their loops pass each other, the group whose transfers put
 //   it on its needles first in front (+z) of the other, both ways of crossing;
 // - in a decrease the loop above crosses the heads of both stacked loops, in front of them (the
-//   technical face of a knit), and the loop that arrived first lies in front of the other;
+//   technical face of a knit), and the loop that arrived first lies in front of the other; a tuck
+//   moved onto a stack with the loop held under it is drawn on the needle it went to, both its
+//   head and the held loop's crossed by the loop above;
 // - the loop knitted on an emptied needle (the eyelet) has no head below it to pass through: its
 //   legs cross no head of the course below;
 // - every course is one C² yarn; yarns of different courses, and loops of one course that are not
 //   neighbours along it, keep a clearance of at least kClearanceFraction·d;
 // - the chart and the stitch graph are what the program knits, and the fabric's cells are the
 //   body's; a program without moved loops is drawn as before;
-// - a bare --relax clears d on a small cable and decrease swatch, every cell keeping its drawn
-//   yarn length, with the crossing orders and stacks above kept (--relax=physical is refused).
+// - a bare --relax clears d on a small cable, decrease and moved-tuck swatch, every cell keeping
+//   its drawn yarn length, with the crossing orders and stacks above kept (--relax=physical is
+//   refused).
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -81,6 +85,9 @@ struct Decrease {
   int needle = 1;         // its loop goes onto needle + shift
   int shift = 1;          // ±1
   bool movedFirst = false;  // the moved loop arrives before the stationary one comes home
+  // The needle tucks in the course before instead of knitting: the tuck and the loop held under
+  // it go over together (course ≥ 2, so that the held loop is a body loop).
+  bool tuck = false;
 };
 struct Swatch {
   int needles = 10;
@@ -96,8 +103,8 @@ std::string describe(const Swatch& s) {
     o << " cable before course " << c.course << " on f" << c.first << "..f" << c.first + 3
       << (c.leftFront ? " (left pair in front)" : " (right pair in front)") << ";";
   for (const Decrease& d : s.decreases)
-    o << " decrease before course " << d.course << " f" << d.needle << " onto f" << d.needle + d.shift
-      << (d.movedFirst ? " (moved loop first)" : " (moved loop on top)") << ";";
+    o << (d.tuck ? " tuck and held loop moved" : " decrease") << " before course " << d.course << " f" << d.needle
+      << " onto f" << d.needle + d.shift << (d.movedFirst ? " (moved loop first)" : " (moved loop on top)") << ";";
   return o.str();
 }
 
@@ -134,7 +141,12 @@ std::string programOf(const Swatch& s) {
       }
     }
     const bool minus = c % 2 == 0;
-    for (int k = 0; k < n; ++k) o << "knit " << (minus ? "- f" : "+ f") << (minus ? n - k : k + 1) << " 3\n";
+    for (int k = 0; k < n; ++k) {
+      const int j = minus ? n - k : k + 1;
+      const bool tuck = std::any_of(s.decreases.begin(), s.decreases.end(),
+                                    [&](const Decrease& d) { return d.tuck && d.course == c + 1 && d.needle == j; });
+      o << (tuck ? "tuck " : "knit ") << (minus ? "- f" : "+ f") << j << " 3\n";
+    }
   }
   // The carrier ends on the right after a '+' course, on the left after a '-' one.
   const bool right = (s.courses - 1) % 2 == 1;
@@ -154,6 +166,9 @@ Swatch randomSwatch(std::mt19937& rng) {
   Swatch s;
   s.needles = std::uniform_int_distribution<int>(10, 16)(rng);
   s.courses = std::uniform_int_distribution<int>(5, 9)(rng);
+  // A tuck is moved with the loop held under it; that loop is not pulled through one moved the
+  // course before (a cable's raised head under a held loop's low legs: docs/knitout.md).
+  std::vector<char> usedBefore(static_cast<size_t>(s.needles + 2), 0);
   for (int c = 1; c + 1 < s.courses; c += 2) {
     std::vector<char> used(static_cast<size_t>(s.needles + 2), 0);
     const int tries = std::uniform_int_distribution<int>(1, 3)(rng);
@@ -169,9 +184,13 @@ Swatch randomSwatch(std::mt19937& rng) {
         s.cables.push_back({c, first, std::bernoulli_distribution(0.5)(rng)});
       } else {
         const int shift = std::bernoulli_distribution(0.5)(rng) ? 1 : -1;
-        s.decreases.push_back({c, shift > 0 ? first : first + 1, shift, std::bernoulli_distribution(0.5)(rng)});
+        const bool movedFirst = std::bernoulli_distribution(0.5)(rng);
+        const bool tuck = c >= 3 && std::bernoulli_distribution(0.4)(rng) &&
+                          !usedBefore[static_cast<size_t>(first)] && !usedBefore[static_cast<size_t>(first + 1)];
+        s.decreases.push_back({c, shift > 0 ? first : first + 1, shift, movedFirst, tuck});
       }
     }
+    usedBefore = used;
   }
   return s;
 }
@@ -314,44 +333,72 @@ void checkNoHeadBelow(const Fabric& f, int course, int wale, const std::string& 
 void checkDecrease(const Fabric& f, const Decrease& d, const std::string& what) {
   const int course = d.course - 1;
   const int moved = d.needle - 1, to = moved + d.shift;
-  // The loop above crosses both heads, on their technical face.
+  // The loop above crosses every head that ended on its needle (a moved tuck's and the loop held
+  // under it too), on their technical face.
   const Stretch above = cellStretch(f, course + 1, to);
-  for (const int from : {moved, to}) {
-    const auto xs = test::crossings(above, headOf(f, course, from));
-    EXPECT_GE(xs.size(), 2u) << what << ": the loop above wale " << to << " should cross the head of the loop from "
-                             << from;
+  std::vector<std::array<int, 2>> heads{{course, moved}, {course, to}};
+  if (d.tuck) heads.push_back({course - 1, moved});
+  for (const auto& [row, from] : heads) {
+    const auto xs = test::crossings(above, headOf(f, row, from));
+    EXPECT_GE(xs.size(), 2u) << what << ": the loop above wale " << to << " should cross the head of loop (" << row
+                             << ", " << from << ")";
     for (const Crossing& x : xs)
       EXPECT_GT(x.za, x.zb + 0.5 * f.loop().yarnDiameter)
-          << what << ": the loop above wale " << to << " lies behind the head of the loop from wale " << from;
+          << what << ": the loop above wale " << to << " lies behind the head of loop (" << row << ", " << from << ")";
   }
-  // The loop that arrived first lies in front of the other where they cross.
-  const int first = d.movedFirst ? moved : to, second = d.movedFirst ? to : moved;
-  const auto xs = apartCrossings(cellStretch(f, course, first), cellStretch(f, course, second));
+  // The loop that arrived first lies in front of the other where they cross (of a moved tuck, the
+  // loop held under it, a course lower).
+  const int movedRow = d.tuck ? course - 1 : course;
+  const Stretch movedLoop = cellStretch(f, movedRow, moved), staying = cellStretch(f, course, to);
+  const auto xs = d.tuck ? test::crossings(movedLoop, staying) : apartCrossings(movedLoop, staying);
   EXPECT_GE(xs.size(), 1u) << what << ": the stacked loops should cross";
-  for (const Crossing& x : xs)
-    EXPECT_GT(x.za, x.zb + 0.5 * f.loop().yarnDiameter)
-        << what << ": the loop from wale " << first << " arrived first but lies behind the one from " << second;
+  for (const Crossing& x : xs) {
+    const double front = d.movedFirst ? x.za : x.zb, back = d.movedFirst ? x.zb : x.za;
+    EXPECT_GT(front, back + 0.5 * f.loop().yarnDiameter)
+        << what << ": the loop that arrived first (" << (d.movedFirst ? "the moved one" : "the staying one")
+        << ") lies behind the other at u " << x.ua << " / " << x.ub;
+  }
+  // A moved tuck's head is on the needle it went to: its top in that wale.
+  if (d.tuck) {
+    const std::array<double, 2> range = test::headRange(f, course, 0, moved);
+    const double x = f.coursePoint(course, 0.5 * (range[0] + range[1])).x() / f.loop().loopWidth;
+    EXPECT_GT(x, to + 0.2) << what << ": the moved tuck's head is not over wale " << to;
+    EXPECT_LT(x, to + 0.8) << what << ": the moved tuck's head is not over wale " << to;
+  }
   // The emptied needle's loop (an eyelet) is drawn through no head: none is there.
   checkNoHeadBelow(f, course + 1, moved, what);
+  if (d.tuck) {
+    EXPECT_TRUE(test::crossings(cellStretch(f, course + 1, moved), headOf(f, course - 1, moved)).empty())
+        << what << ": the eyelet's loop crosses the head of the loop held under the moved tuck";
+  }
 }
 
 // Every loop of the body above the first course is pulled through the heads that ended on its
 // needle, in front of them (a knit), and a loop on an emptied needle through none.
+// Every knit of the body above the first course is pulled through the heads that ended on its
+// needle, in front of them (a knit), and a loop on an emptied needle through none. Under a tuck
+// that ended there, the loop held with it on its needle is pulled through too.
 void checkLegsThroughHeads(const Fabric& f, const std::string& what) {
   const LoopMoves& moves = *f.spec().loopMoves;
   for (int i = 1; i < f.courses(); ++i)
     for (int w = 0; w < f.wales(); ++w) {
+      if (f.stitch(i, w).type != StitchType::Knit) continue;
       const Stretch loop = cellStretch(f, i, w);
       int parents = 0;
-      for (int v = std::max(0, w - 3); v <= std::min(f.wales() - 1, w + 3); ++v) {
-        if (v + moves.at(i - 1, v).shift != w) continue;
+      const auto through = [&](int row, int v) {
         ++parents;
-        const auto xs = test::crossings(loop, headOf(f, i - 1, v));
+        const auto xs = test::crossings(loop, headOf(f, row, v));
         EXPECT_GE(xs.size(), 2u) << what << ": loop (" << i << ", " << w << ") should cross the head of loop ("
-                                 << i - 1 << ", " << v << ") on its needle";
+                                 << row << ", " << v << ") on its needle";
         for (const Crossing& x : xs)
           EXPECT_GT(x.za, x.zb) << what << ": loop (" << i << ", " << w << ") lies behind the head of loop ("
-                                << i - 1 << ", " << v << ") at u " << x.ua;
+                                << row << ", " << v << ") at u " << x.ua;
+      };
+      for (int v = std::max(0, w - 3); v <= std::min(f.wales() - 1, w + 3); ++v) {
+        const CellMove& m = moves.at(i - 1, v);
+        if (v + (m.held > 0 ? 0 : m.shift) != w) continue;
+        through(i - 1, v);
+        if (i >= 2 && f.stitch(i - 1, v).type == StitchType::Tuck) through(i - 2, v);
       }
       EXPECT_EQ(parents == 0, moves.at(i, w).parentless) << what << ": loop (" << i << ", " << w << ")";
     }
@@ -392,7 +439,10 @@ TEST(KnitoutMoves, GraphGivesEachMovedLoopItsShiftAndCrossingOrder) {
     const auto at = [&](int course, int wale) -> int& { return shift[static_cast<size_t>(course * s.needles + wale)]; };
     for (const Cable& cb : s.cables)
       for (int k = 0; k < 4; ++k) at(cb.course - 1, cb.first - 1 + k) = k < 2 ? 2 : -2;
-    for (const Decrease& d : s.decreases) at(d.course - 1, d.needle - 1) = d.shift;
+    for (const Decrease& d : s.decreases) {
+      at(d.course - 1, d.needle - 1) = d.shift;
+      if (d.tuck) at(d.course - 2, d.needle - 1) = d.shift;  // the loop held under the tuck goes too
+    }
     for (int i = 0; i < s.courses; ++i)
       for (int j = 0; j < s.needles; ++j)
         EXPECT_EQ(moves->at(i, j).shift, at(i, j)) << what << ": course " << i << ", wale " << j;
@@ -408,9 +458,22 @@ TEST(KnitoutMoves, GraphGivesEachMovedLoopItsShiftAndCrossingOrder) {
       const CellMove& moved = moves->at(d.course - 1, d.needle - 1);
       const CellMove& stays = moves->at(d.course - 1, d.needle - 1 + d.shift);
       EXPECT_TRUE(moved.stacked && stays.stacked) << what;
-      EXPECT_EQ(moved.rank, d.movedFirst ? 0 : 1) << what;
-      EXPECT_EQ(stays.rank, d.movedFirst ? 1 : 0) << what;
+      // A tuck has its own place, behind the loop held with it, and the place behind it stays
+      // empty: held, tuck, -, staying loop (or the staying loop in front).
+      const int tuck = d.tuck ? 1 : 0;
+      EXPECT_EQ(moved.rank, (d.movedFirst ? 0 : 1) + tuck) << what;
+      EXPECT_EQ(stays.rank, d.movedFirst ? 1 + 2 * tuck : 0) << what;
+      EXPECT_EQ(stays.ranks, 2 + 2 * tuck) << what;
       EXPECT_TRUE(moves->at(d.course, d.needle - 1).parentless) << what << ": the emptied needle's loop";
+      EXPECT_FALSE(moved.parentless) << what;
+      EXPECT_EQ(moved.held, 0) << what;
+      if (d.tuck) {
+        const CellMove& held = moves->at(d.course - 2, d.needle - 1);
+        EXPECT_EQ(held.held, 1) << what << ": the loop under the tuck is held one course";
+        EXPECT_TRUE(held.stacked) << what;
+        EXPECT_EQ(held.rank + 1, moved.rank) << what << ": the tuck lies right behind the loop held with it";
+        EXPECT_EQ(held.ranks, 4) << what;
+      }
     }
   }
 }
@@ -437,6 +500,39 @@ TEST(KnitoutMoves, HandWrittenProgramsCrossStackAndLeaveHoles) {
       checkNoHeadBelow(eyelet, course, wale, "eyelet.k");
     }
   checkSwatch(eyelet, {10, 12, {}, {}}, "eyelet.k");
+}
+
+TEST(KnitoutMoves, TucksMoveWithTheLoopHeldUnderThem) {
+  // f4 tucks in body course 2 and goes onto f5 with the loop of course 1 under it, on top of f5's
+  // loop; f7 tucks in course 4 and goes onto f6 first, below f6's loop.
+  TempDir dir;
+  const Swatch s{10, 8, {}, {{3, 4, 1, false, true}, {5, 7, -1, true, true}}};
+  const fs::path program = dir.path() / "tucks.k";
+  std::ofstream(program) << programOf(s);
+  const Fabric f = knitoutFabric(program);
+  ASSERT_TRUE(f.spec().loopMoves) << describe(s);
+  for (const Decrease& d : s.decreases) {
+    EXPECT_EQ(f.stitch(d.course - 1, d.needle - 1).type, StitchType::Tuck) << describe(s);
+    EXPECT_EQ(f.spec().loopMoves->at(d.course - 1, d.needle - 1).shift, d.shift) << describe(s);
+    EXPECT_EQ(f.spec().loopMoves->at(d.course - 2, d.needle - 1).shift, d.shift) << describe(s);
+  }
+  checkSwatch(f, s, describe(s));
+  // Seeded random swatches of moved tucks, both ways and orders, over stitch lengths 2.4 to 3.4 mm.
+  std::mt19937 rng(testSeed(73));
+  for (int trial = 0; trial < (kOptimizedBuild ? 6 : 2); ++trial) {
+    Swatch r{std::uniform_int_distribution<int>(10, 14)(rng), 8, {}, {}};
+    for (const int course : {3, 5}) {
+      const int shift = std::bernoulli_distribution(0.5)(rng) ? 1 : -1;
+      const int first = std::uniform_int_distribution<int>(2, r.needles - 2)(rng);
+      r.decreases.push_back({course, shift > 0 ? first : first + 1, shift, std::bernoulli_distribution(0.5)(rng), true});
+    }
+    const fs::path random = dir.path() / ("tucks" + std::to_string(trial) + ".k");
+    std::ofstream(random) << programOf(r);
+    FabricSpec spec;
+    const double stitch = std::uniform_real_distribution<double>(2.4, 3.4)(rng);
+    setSpecField(spec, "stitch_length", std::to_string(stitch));
+    checkSwatch(knitoutFabric(random, spec), r, describe(r) + " stitch length " + std::to_string(stitch));
+  }
 }
 
 TEST(KnitoutMoves, RandomSwatchesKeepTheirInvariants) {
@@ -594,6 +690,15 @@ TEST(KnitoutMoves, BareRelaxClearsADecrease) {
   TempDir dir;
   const Swatch s{6, 4, {}, {{2, 4, -1, true}}};
   const fs::path program = dir.path() / "decrease.k";
+  std::ofstream(program) << programOf(s);
+  checkRelaxedSwatch(program, s);
+}
+
+TEST(KnitoutMoves, BareRelaxClearsAMovedTuck) {
+  if (!kOptimizedBuild) GTEST_SKIP() << "relaxed in the optimised build only";
+  TempDir dir;
+  const Swatch s{6, 5, {}, {{3, 3, 1, true, true}}};
+  const fs::path program = dir.path() / "tuck.k";
   std::ofstream(program) << programOf(s);
   checkRelaxedSwatch(program, s);
 }

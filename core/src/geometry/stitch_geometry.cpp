@@ -75,16 +75,21 @@ void moveCablePoint(Vec3& p, double fx, double fy, const CellMove& move, const L
 }  // namespace
 
 void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
-                    const LoopParameters& loop, int side) {
+                    const LoopParameters& loop, StitchType type, int side) {
   if (move.shift == 0 && move.ranks <= 1) return;
+  if (type == StitchType::Miss) throw InvalidInputError("moveLoopPoints: a miss makes a float, not a loop");
   const bool cable = move.shift != 0 && move.ranks > 1 && !move.stacked;
-  // The legs cross the parent's head up to (H - C)/H of the loop's height: the lean starts a little
+  // The legs cross the parent's head up to H - C above the loop's base: the lean starts a little
   // below (its first tenth hardly moves them) and is done at about P3 and P5 (0.7874), where the
-  // loop above meets the head.
-  const double leave = std::clamp((loop.loopHeight - loop.courseSpacing) / loop.loopHeight -
-                                      (cable ? kCableLeaveBelow : 0.08),
-                                  0.0, 0.6);
-  const double done = leave + 0.7 * (1.0 - leave);
+  // loop above meets the head. A loop held k courses (H + kC tall) moves after them, with the
+  // tucks above it: its legs stand on its own needle past its neighbours' heads and lean where a
+  // loop of the tucks' course would, kC higher (so it does not cut through the heads beside it).
+  const double h = loop.loopHeight, height = h + move.held * loop.courseSpacing;
+  const double leave = (std::clamp(h - loop.courseSpacing - (cable ? kCableLeaveBelow : 0.08) * h, 0.0, 0.6 * h) +
+                        move.held * loop.courseSpacing) / height;
+  // A held loop's head, wider than the loop above's feet at their height, is over by the top of
+  // the loop below the child (measured: the child's feet came within 0.28·d of it leaning to 0.7).
+  const double done = leave + (move.held > 0 ? 0.5 : 0.7) * (1.0 - leave);
   const double d = loop.yarnDiameter;
   for (int k = 0; k < kCellDataPoints; ++k) {
     const double fx = kTableI[idx(kPathOrder[idx(k)])][0];
@@ -105,7 +110,13 @@ void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& m
     if (move.stacked) {
       // Behind the first loop of the stack from halfway through the lean up to the head.
       const double back = smoothstep((fy - leave) / (0.5 * (done - leave)));
-      if (move.rank > 0) p.z() = (1.0 - back) * p.z() - back * side * move.rank * d;
+      // A tuck in a stack has a place of its own, behind the loop held with it (loopMoves): it
+      // hangs behind it as it does unmoved, and goes back to its place from low down, where the
+      // loop held with it goes back to its own.
+      if (move.rank > 0 && type == StitchType::Tuck)
+        p.z() = -side * std::max(-side * p.z(), move.rank * d * smoothstep(fy / 0.3));
+      else if (move.rank > 0)
+        p.z() = (1.0 - back) * p.z() - back * side * move.rank * d;
     } else if (move.rank == 0) {
       // Loops crossing others without a shift of their own: the front ones rise where they pass
       // over the others.
@@ -220,10 +231,12 @@ std::vector<std::vector<CoursePath>> coursePaths(const StitchPattern& pattern,
           }
         } else {
           const int held = pattern.heldCourses(i, j);
-          const int side = pattern.nextLoopAbove(i, j) == StitchType::Purl ? -1 : 1;
+          // A tuck lies on the side of the loop that pulls it through, on the needle it is moved to.
+          const int to = moves ? j + moves->at(i, j).shift : j;
+          const int side = pattern.nextLoopAbove(i, to) == StitchType::Purl ? -1 : 1;
           auto cell = loopCellPoints(type, loop, held, side, displacements);
-          if (moves && (type == StitchType::Knit || type == StitchType::Purl))
-            moveLoopPoints(cell, moves->at(i, j), loop, type == StitchType::Knit ? 1 : -1);
+          if (moves)
+            moveLoopPoints(cell, moves->at(i, j), loop, type, type == StitchType::Purl ? -1 : type == StitchType::Knit ? 1 : side);
           for (int k = 0; k < kCellDataPoints; ++k) out[k] = corner + cell[idx(k)];
         }
       }

@@ -125,16 +125,18 @@ int widestShift(const LoopMoves* moves) {
   return widest;
 }
 
-// The columns of row `below` whose loops end on needle j, wrapped into the repeat and the cell
-// right below first: j itself without moves; with them every loop moved onto j (several for a
-// stack, none for an eyelet's loop, whose needle a transfer emptied).
+// The columns of row `below` whose loops are on needle j when the next row is knitted, wrapped
+// into the repeat and the cell right below first: j itself without moves; with them every loop
+// moved onto j (several for a stack, none for an eyelet's loop, whose needle a transfer emptied).
+// A loop held under tucks is still on its own needle then: it moves with the tucks, later.
 std::vector<int> parentColumns(const LoopMoves* moves, int widest, long below, long j) {
   if (!moves) return {static_cast<int>(j)};
   std::vector<int> from;
   const int columns = moves->columns;
   for (int k = 0; k <= widest; ++k)
     for (const long v : {j - k, j + k}) {
-      if (moves->at(below, v).shift == j - v)
+      const CellMove& m = moves->at(below, v);
+      if ((m.held > 0 ? 0 : m.shift) == j - v)
         from.push_back(static_cast<int>(((v % columns) + columns) % columns));
       if (k == 0) break;
     }
@@ -368,26 +370,34 @@ void RepeatEnergy::buildSidePairs(const LoopMoves* moves) {
         const double f = samples_[idx(i)].u * up.columns - c;
         if (samples_[idx(i)].cell == c && f > 0.1 && f < 0.9) legs.push_back(i);
       }
+      // Down the loops it is pulled through: the heads of the row below that ended on its needle,
+      // and under a tuck (or where every yarn misses) the loop held on that needle in the row
+      // below, up to kMaxHeldCourses courses down. A tuck moved with its held loop takes that
+      // loop along (the needle's column, not this loop's).
+      std::vector<int> columns;
       for (int k = 1; k <= kMaxHeldCourses + 1; ++k) {
         const int r = up.row - k;
         const int rr = static_cast<int>(r - floorDiv(r, rows_) * rows_);
         const int sy = static_cast<int>(floorDiv(r, rows_));  // the lower yarn's repeat in y
-        const int lo = looper(rr, c);
-        bool found = false;
-        for (const int v : parentColumns(moves, widest, rr, c)) {
+        if (k == 1) columns = parentColumns(moves, widest, rr, c);
+        std::vector<int> next;
+        for (const int v : columns) {
           const int from = looper(rr, v);
-          if (from < 0) continue;  // every yarn misses: the loop below is held
-          found = true;
+          if (from < 0) {  // every yarn misses: the loop below is held
+            next.push_back(v);
+            continue;
+          }
           const Yarn& down = yarns_[idx(from)];
           const double top = extent[idx(from)][idx(v)][1];
           for (int i = down.first; i < down.first + down.count; ++i) {
             if (samples_[idx(i)].cell != v || p[idx(i)].y() < top - 0.2126 * height) continue;
             for (int a : legs) sides_.push_back({a, i, sy, sigma});
           }
+          if (startPaths_[idx(from)].cells[idx(v)] == StitchType::Tuck) next.push_back(v);
         }
-        if (!found && lo < 0) continue;  // every yarn misses: the loop below is held
-        // No head ended here (an eyelet's loop), or a loop that is no tuck: none further down.
-        if (!found || startPaths_[idx(lo)].cells[idx(c)] != StitchType::Tuck) break;
+        // No head ended here (an eyelet's loop), or loops that are no tucks: none further down.
+        if (next.empty()) break;
+        columns = std::move(next);
       }
     }
   }

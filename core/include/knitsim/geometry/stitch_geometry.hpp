@@ -19,15 +19,16 @@
 //   held loop, a purl's included; and a little above the sinker line. z0 is 0 for a course
 //   of one yarn (the float leaves the yarn's own sinker point) and d in colourwork, so that a
 //   floating yarn passes a cell corner a yarn diameter behind the yarn knitting there.
-// - A loop a program moves to another needle (knitsim/stitch/loop_moves.hpp) keeps its legs on
-//   its own sinkers up to where they pass through its parent's head, then leans: its upper legs and
-//   head go over to the destination needle (moveLoopPoints). Where moved loops cross (a cable)
-//   they lean mostly linearly in height, their leading legs forward and trailing legs back by
-//   0.44·d, the group in front 2.1·d over the other while they overlap (near the heads the rear
-//   group's trailing legs come back, and of a pair the loop behind in the lean comes forward), all
-//   back to the knit's z at their heads; in a stack (a decrease) the loops behind the first sink to rank·d behind the
-//   fabric plane from halfway through the lean up to their heads, so the loop above passes in
-//   front of every head.
+// - A loop a program moves to another needle (knitsim/stitch/loop_moves.hpp), a tuck with the
+//   loop held under it included, keeps its legs on its own sinkers up to where they pass through
+//   its parent's head, then leans: its upper legs and head go over to the destination needle
+//   (moveLoopPoints). Where moved loops cross (a cable) they lean mostly linearly in height, their
+//   leading legs forward and trailing legs back by 0.44·d, the group in front 2.1·d over the
+//   other while they overlap (near the heads the rear group's trailing legs come back, and of a
+//   pair the loop behind in the lean comes forward), all back to the knit's z at their heads; in a
+//   stack (a decrease) the loops behind the first sink to rank·d behind the fabric plane from
+//   halfway through the lean up to their heads, so the loop above passes in front of every head
+//   (a tuck in the stack has the place behind the loop held with it).
 
 #include <array>
 #include <vector>
@@ -65,12 +66,13 @@ struct CoursePath {
     StitchType type, const LoopParameters& loop, int held, int tuckSide,
     const LoopDisplacements& displacements);
 
-//! Moves a knit (`side` +1) or purl (-1) cell's 16 points, relative to its P0, as `move` says: the
-//! lean from the height where its legs leave its parent's head up to its head, shifted by
-//! move.shift pitches, and the z of its crossing order. A move of shift 0 and one rank changes
-//! nothing.
+//! Moves a loop cell's 16 points, relative to its P0, as `move` says: the lean from the height
+//! where its legs leave its parent's head (in a loop held move.held courses tall) up to its head,
+//! shifted by move.shift pitches, and the z of its crossing order. `side` is +1 for a knit, -1 for
+//! a purl, and for a tuck the side of the loop that pulls it through (+1 a knit). A move of shift
+//! 0 and one rank changes nothing.
 void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
-                    const LoopParameters& loop, int side);
+                    const LoopParameters& loop, StitchType type, int side);
 
 //! Every course of the repeat: its yarns' paths, slot order. Knit and purl cells are moved by
 //! `displacements` (Table I ids; the relaxed jersey's), and by `moves` (per cell of the repeat,

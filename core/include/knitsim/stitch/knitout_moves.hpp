@@ -10,9 +10,11 @@
 namespace knitsim::knitout {
 
 //! Per cell of the body (the rows and columns knitoutStitchChart gives): the needle pitches the
-//! loop made there is moved by before its child (the loop pulled through it) is knitted in the
-//! next course, its crossing order among the loops whose moves overlap it, and whether it has no
-//! parent. Loops knitted through in a later course than the next, or by the bind-off, count as
+//! loop made there (a knit, purl or tuck) is moved by before its child (the loop pulled through
+//! it) is knitted, its crossing order among the loops whose moves overlap it, and whether it has
+//! no parent. A loop held under tucks or misses until its child is made counts those courses
+//! (CellMove::held) and moves with the tucks; one knitted through by the bind-off, or moved and
+//! knitted through on another needle while the chart shows its own needle knitting, counts as
 //! staying. Nothing when no loop of the body is moved to another needle index. Throws like
 //! knitoutStitchChart.
 [[nodiscard]] std::optional<LoopMoves> loopMoves(const StitchGraph& graph, const std::string& source);

@@ -11,14 +11,16 @@
 
 namespace knitsim {
 
-//! What happens to the loop made at one cell before the loop above pulls through it.
+//! What happens to the loop made at one cell (a knit, purl or tuck) before the loop above pulls
+//! through it.
 struct CellMove {
   //! Needle pitches from the wale the loop was made on to the wale of the needle it is knitted
   //! through on (+ to higher wales); 0 for a loop that stays.
   int shift = 0;
   //! Its place in the crossing order of the loops whose moves overlap it (a cable's two groups, a
   //! decrease's stack): 0 in front (+z on the technical face of a knit), larger further back.
-  //! Loops that arrive on their final needle first lie in front (docs/knitout.md).
+  //! Loops that arrive on their final needle first lie in front (docs/knitout.md). In a stack a
+  //! tuck has the place behind the loop held with it.
   int rank = 0;
   //! How many places that crossing order has (1: the loop crosses nothing).
   int ranks = 1;
@@ -29,7 +31,13 @@ struct CellMove {
   //! Its destination needle holds other loops too (a decrease): the loop above pulls through all.
   bool stacked = false;
   //! The loop has no parent: it was made on a needle emptied by a transfer (an eyelet's loop).
+  //! A tuck, which is never pulled through a loop, is not parentless.
   bool parentless = false;
+  //! Courses its needle holds it before the loop above pulls it through (the tucks or misses
+  //! above it in the chart): its move, if any, comes after them, so for the course right above it
+  //! the loop is still on its own needle. A tuck moved with the loop held under it has the same
+  //! shift as that loop.
+  int held = 0;
 
   friend bool operator==(const CellMove&, const CellMove&) = default;
 };

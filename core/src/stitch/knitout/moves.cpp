@@ -20,6 +20,7 @@ struct Mover {
   long cell = 0;
   std::int64_t from = 0, to = 0;
   long arrival = -1;
+  bool tuck = false;
 };
 
 }  // namespace
@@ -46,54 +47,75 @@ std::optional<LoopMoves> loopMoves(const StitchGraph& graph, const std::string& 
   moves.rows = rows;
   moves.columns = body.columns();
   moves.cells.assign(idx(rows) * idx(moves.columns), CellMove{});
-  // The loop drawn at each body cell: the knit (or split) loop the chart shows there.
+  // The loop drawn at each body cell: the knit (or split) loop the chart shows there, else the
+  // tuck of a T cell.
   std::vector<int> cellLoop(moves.cells.size(), -1);
-  for (const Loop& loop : loops) {
-    const int row = loop.course - first;
-    if (row < 0 || row >= rows || loop.kind == LoopKind::Tuck) continue;
-    const long cell = long{row} * moves.columns + static_cast<long>(loop.needle.index - chart.firstNeedle);
-    if (cellLoop[idx(cell)] < 0) cellLoop[idx(cell)] = loop.id;
-  }
+  for (const bool tucks : {false, true})
+    for (const Loop& loop : loops) {
+      const int row = loop.course - first;
+      if (row < 0 || row >= rows || (loop.kind == LoopKind::Tuck) != tucks) continue;
+      const long cell = long{row} * moves.columns + static_cast<long>(loop.needle.index - chart.firstNeedle);
+      if (cellLoop[idx(cell)] < 0) cellLoop[idx(cell)] = loop.id;
+    }
 
+  // The loops whose child (the first loop pulled through them) is made in each row: they take
+  // their moves together, after the row before (a loop held under tucks or misses moves with them).
+  std::vector<std::vector<Mover>> movers(idx(rows));
   bool any = false;
-  for (int row = 0; row < rows; ++row) {
-    std::vector<Mover> movers;
+  for (int row = 0; row < rows; ++row)
     for (int col = 0; col < moves.columns; ++col) {
       const long cell = long{row} * moves.columns + col;
       const int id = cellLoop[idx(cell)];
       if (id < 0) continue;
       const Loop& loop = loops[idx(id)];
       CellMove& m = moves.cells[idx(cell)];
-      m.parentless = loop.parents.empty();
+      m.parentless = loop.parents.empty() && loop.kind != LoopKind::Tuck;
       const int c = child[idx(id)];
-      // Drawn where the loop above, in the next course of the body, pulls it through.
+      // Drawn where the loop above, in a later course of the body, pulls it through.
       if (c < 0) continue;
       const Loop& above = loops[idx(c)];
-      if (above.course != loop.course + 1 || above.course - first >= rows) continue;
-      Mover v{cell, loop.needle.index, above.needle.index, -1};
+      const int childRow = above.course - first;
+      if (childRow <= row || childRow >= rows) continue;
+      // Held up to the child's course: the chart shows the needle tucking or missing in between
+      // (else the loop was moved and knitted elsewhere meanwhile, which is drawn as staying).
+      bool held = true;
+      for (int r = row + 1; r < childRow; ++r) {
+        const StitchType t = body.at(r, col);
+        held = held && (t == StitchType::Tuck || t == StitchType::Miss);
+      }
+      if (!held) continue;
+      Mover v{cell, loop.needle.index, above.needle.index, -1, loop.kind == LoopKind::Tuck};
       for (const auto& [line, t] : moved[idx(id)])
         if (line < above.line) v.arrival = t;
       m.shift = static_cast<int>(above.needle.index - loop.needle.index);
+      m.held = childRow - row - 1;
       m.stacked = above.parents.size() >= 2;
       any = any || m.shift != 0;
-      movers.push_back(v);
+      movers[idx(childRow - 1)].push_back(v);
     }
-    // Runs of neighbours moved alike.
+
+  for (int row = 0; row < rows; ++row) {
+    const std::vector<Mover>& group = movers[idx(row)];
+    // Runs of neighbours moved alike (by needle: a tuck and the loop held under it are one).
+    std::vector<int> shiftAt(idx(moves.columns), 0);
+    for (const Mover& v : group) shiftAt[idx(v.cell % moves.columns)] = static_cast<int>(v.to - v.from);
     for (int col = 0; col < moves.columns;) {
-      const int shift = moves.cells[idx(long{row} * moves.columns + col)].shift;
+      const int shift = shiftAt[idx(col)];
       int end = col + 1;
-      while (end < moves.columns && shift != 0 && moves.cells[idx(long{row} * moves.columns + end)].shift == shift) ++end;
-      for (int k = col; k < end; ++k) {
-        CellMove& m = moves.cells[idx(long{row} * moves.columns + k)];
+      while (end < moves.columns && shift != 0 && shiftAt[idx(end)] == shift) ++end;
+      for (const Mover& v : group) {
+        const long k = v.cell % moves.columns;
+        if (k < col || k >= end) continue;
+        CellMove& m = moves.cells[idx(v.cell)];
         m.abreast = end - col;
-        m.alongside = k - col;
+        m.alongside = static_cast<int>(k) - col;
       }
       col = end;
     }
     // Crossing groups: a moved loop and every loop whose wale lies between its own and its
     // destination, chained while their spans overlap.
     std::vector<std::pair<std::int64_t, std::int64_t>> spans;
-    for (const Mover& v : movers)
+    for (const Mover& v : group)
       if (v.from != v.to) spans.emplace_back(std::min(v.from, v.to), std::max(v.from, v.to));
     std::sort(spans.begin(), spans.end());
     std::vector<std::pair<std::int64_t, std::int64_t>> groups;
@@ -105,25 +127,33 @@ std::optional<LoopMoves> loopMoves(const StitchGraph& graph, const std::string& 
     }
     for (const auto& [lo, hi] : groups) {
       // Loops that move alike (one shift) lie together; the shifts are ordered by when their first
-      // loop arrived on its needle: the earliest in front.
+      // loop arrived on its needle: the earliest in front. In a stack a tuck takes the place
+      // behind the loop held with it and leaves the next one empty: it hangs a loop's thickness
+      // behind that loop (up to 2·d), and the loops that came later lie behind both.
       std::map<int, long> arrivalOfShift;
-      for (const Mover& v : movers) {
+      std::map<int, bool> stackedTuckOfShift;
+      for (const Mover& v : group) {
         if (v.from < lo || v.from > hi) continue;
         const int shift = static_cast<int>(v.to - v.from);
         const auto [it, fresh] = arrivalOfShift.emplace(shift, v.arrival);
         if (!fresh) it->second = std::min(it->second, v.arrival);
+        stackedTuckOfShift[shift] = stackedTuckOfShift[shift] || (v.tuck && moves.cells[idx(v.cell)].stacked);
       }
       std::vector<std::pair<long, int>> order;  // (arrival, shift)
       for (const auto& [shift, arrival] : arrivalOfShift) order.emplace_back(arrival, shift);
       std::sort(order.begin(), order.end());
-      for (const Mover& v : movers) {
+      std::map<int, int> placeOfShift;
+      int places = 0;
+      for (const auto& [arrival, shift] : order) {
+        placeOfShift[shift] = places;
+        places += stackedTuckOfShift[shift] ? 3 : 1;
+      }
+      for (const Mover& v : group) {
         if (v.from < lo || v.from > hi) continue;
         const int shift = static_cast<int>(v.to - v.from);
         CellMove& m = moves.cells[idx(v.cell)];
-        m.ranks = static_cast<int>(order.size());
-        m.rank = static_cast<int>(std::find_if(order.begin(), order.end(),
-                                               [&](const auto& o) { return o.second == shift; }) -
-                                  order.begin());
+        m.ranks = places;
+        m.rank = placeOfShift[shift] + (v.tuck && m.stacked && stackedTuckOfShift[shift] ? 1 : 0);
       }
     }
   }
