@@ -505,11 +505,10 @@ TEST(KnitoutMoves, HandWrittenProgramsCrossStackAndLeaveHoles) {
 TEST(KnitoutMoves, TucksMoveWithTheLoopHeldUnderThem) {
   // f4 tucks in body course 2 and goes onto f5 with the loop of course 1 under it, on top of f5's
   // loop; f7 tucks in course 4 and goes onto f6 first, below f6's loop.
+  // tests/data/knitout/tuck-moved.k is this swatch's program.
   TempDir dir;
   const Swatch s{10, 8, {}, {{3, 4, 1, false, true}, {5, 7, -1, true, true}}};
-  const fs::path program = dir.path() / "tucks.k";
-  std::ofstream(program) << programOf(s);
-  const Fabric f = knitoutFabric(program);
+  const Fabric f = knitoutFabric(kData / "tuck-moved.k");
   ASSERT_TRUE(f.spec().loopMoves) << describe(s);
   for (const Decrease& d : s.decreases) {
     EXPECT_EQ(f.stitch(d.course - 1, d.needle - 1).type, StitchType::Tuck) << describe(s);
