@@ -1,14 +1,16 @@
 // The physical relaxation (relaxPhysical): one jersey repeat (1 cell; target under 5 s on the
 // 2-core development machine), the 1×1 and 2×2 ribs (2 and 4 cells) and a 4 × 4-cell repeat
 // (2×2 rib over four courses, four yarns; target under 30 s): how the time grows with the loops.
-// Seed and single pique tiled to 4 × 4 cells, as a bare --relax runs them (a feasible state
-// accepted where the gradient test fails; the counters say which).
+// Seed under --relax=physical, its repeat and tiled to 4 × 4; seed and single pique tiled to
+// 4 × 4 cells as a bare --relax runs them (a feasible state accepted where the gradient test
+// fails; the counters say which).
 
 #include <benchmark/benchmark.h>
 
 #include <string>
 #include <vector>
 
+#include "knitsim/errors.hpp"
 #include "knitsim/mechanics/physical.hpp"
 #include "knitsim/stitch/chart.hpp"
 
@@ -26,10 +28,17 @@ void relax(benchmark::State& state, const StitchChart& chart, bool acceptFeasibl
   int iterations = 0;
   bool converged = false;
   for (auto _ : state) {
-    const PhysicalRelaxation r = relaxPhysical(pattern, loop, loop.yarnDiameter, std::nullopt, options);
-    iterations = r.iterations;
-    converged = r.converged;
-    benchmark::DoNotOptimize(r.repeatWidth);
+    try {
+      const PhysicalRelaxation r = relaxPhysical(pattern, loop, loop.yarnDiameter, std::nullopt, options);
+      iterations = r.iterations;
+      converged = r.converged;
+      benchmark::DoNotOptimize(r.repeatWidth);
+    } catch (const NumericalError& e) {
+      // A relaxation that does not converge is a figure too (how long it took to say so); the
+      // binary goes on to the next benchmark.
+      state.SkipWithError(e.what());
+      break;
+    }
   }
   state.counters["cells"] = static_cast<double>(pattern.rows() * pattern.columns());
   state.counters["lbfgs_iterations"] = iterations;
@@ -49,6 +58,15 @@ void BM_RelaxPhysical4x4(benchmark::State& state) {
   relax(state, chartFromRows(std::vector<std::string>(4, "KKPP")));
 }
 BENCHMARK(BM_RelaxPhysical4x4)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+// Seed under --relax=physical (no feasible acceptance): its 2 × 2 repeat, and tiled to 4 × 4.
+void BM_RelaxPhysicalSeed(benchmark::State& state) { relax(state, builtinPattern("seed")); }
+BENCHMARK(BM_RelaxPhysicalSeed)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+void BM_RelaxPhysicalSeed4x4(benchmark::State& state) {
+  relax(state, chartFromRows({"PKPK", "KPKP", "PKPK", "KPKP"}));
+}
+BENCHMARK(BM_RelaxPhysicalSeed4x4)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 void BM_RelaxSeed4x4(benchmark::State& state) {
   relax(state, chartFromRows({"PKPK", "KPKP", "PKPK", "KPKP"}), true);

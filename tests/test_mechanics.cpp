@@ -229,7 +229,7 @@ TEST(Mechanics, BuiltinPatternsRelaxOrFailLoudly) {
   EXPECT_LT(spacings["garter"], 0.9 * spacings["jersey"]);
   PhysicalRelaxOptions quick;
   quick.maxIterations = 300;
-  for (const char* name : {"seed", "single-pique", "cross-miss"}) {
+  for (const char* name : {"single-pique", "cross-miss"}) {
     const LoopParameters loop;
     try {
       (void)relaxPhysical(StitchPattern(builtinPattern(name)), loop, loop.yarnDiameter, std::nullopt, quick);

@@ -3,7 +3,8 @@
 // a stitch length is given), and the relaxed fabric keeps the crossing conventions of
 // docs/patterns.md (a knit's legs in front of the head it is pulled through, a purl's behind, the
 // loop above a tuck over both heads, a float behind what it crosses). The relaxation's report is
-// truthful: converged only with the gradient test passed, otherwise accepted as feasible.
+// truthful: converged only with the gradient test passed, otherwise accepted as feasible. Seed under
+// --relax=physical keeps the conventions too.
 
 #include <gtest/gtest.h>
 
@@ -177,6 +178,30 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
     EXPECT_GT(checkLoopConventions(fabric, what.str()), 0) << what.str();
     (void)checkFloatsBehind(fabric, what.str());
   }
+}
+
+// Seed under --relax=physical: stationary (the gradient test passed), clear of d, its lengths held,
+// and the conventions kept on the relaxed loops. Its state is far from the published fabric's
+// (docs/validation.md: the loops tilt out of the plane, C 1.4·d), which is checked there, not here.
+TEST(PhysicalRelax, SeedIsStationaryAndKeepsTheConventions) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxed in the optimised build only";
+  FabricSpec spec;
+  spec.pattern = builtinPattern("seed");
+  spec.patternName = "seed";
+  spec = resolveFabricSpec(spec);
+  spec.courses = 6;
+  spec.wales = 6;
+  spec.relax = true;
+  spec.relaxMode = RelaxMode::Physical;
+  const Fabric fabric(spec);
+  ASSERT_TRUE(fabric.physicalRelaxation());
+  const PhysicalRelaxation& r = *fabric.physicalRelaxation();
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.accepted, RelaxAcceptance::Stationary);
+  EXPECT_LE(r.gradientNorm, r.gradientTolerance);
+  EXPECT_LT(r.maxStretch, 5e-3);
+  EXPECT_GE(analyzeFabric(fabric).clearance.distance, spec.loop.yarnDiameter * (1.0 - 1e-3));
+  EXPECT_GT(checkLoopConventions(fabric, "seed, relaxed physically"), 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Builtins, BareRelax, ::testing::ValuesIn(builtinPatternNames()),

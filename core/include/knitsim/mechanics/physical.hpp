@@ -62,7 +62,8 @@ struct PhysicalRelaxOptions {
   //! Converged: the gradient norm (normalised variables) at most this times 1 + the start's
   //! bending energy; LBFGS aims 100 times lower.
   double gradientTolerance = 1e-4;
-  int maxIterations = 60000;     //!< LBFGS iterations over all stages together
+  //! LBFGS iterations over all stages together (seed's repeat takes 87 021 at the default yarn)
+  int maxIterations = 100000;
   int maxStages = 60;            //!< radius continuation stages
   //! Iterations each stage of the radius continuation before the final one may take: those
   //! stages only make room for the next radius and need not be stationary.
