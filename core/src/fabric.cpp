@@ -172,7 +172,8 @@ void checkTwoLayer(const FabricSpec& spec) {
   const std::string what = "the two-layer fabric of " + spec.knitoutFile;
   if (spec.relax)
     throw InvalidParameterError("relax", what + " is not relaxed yet: leave out --relax");
-  if (spec.colorwork)
+  // A jacquard's colour chart comes from its carriers, not from a file.
+  if (spec.colorwork && !spec.colorworkFile.empty())
     throw InvalidParameterError("colorwork", what + " takes no colourwork: leave out --colorwork");
   if (spec.wales != spec.twoLayer->cellsPerCourse())
     throw InvalidParameterError("wales", what + " is drawn as knitted, " +
@@ -248,7 +249,8 @@ Fabric::Fabric(FabricSpec spec)
     }
     stripeCycle_ = static_cast<int>(cycle);
   }
-  longFloats_ = pattern_.longFloats(courses(), wales(), spec_.maxFloat);
+  // A jacquard's yarns miss between its two layers, hidden: not the floats of a chart.
+  if (!spec_.twoLayer) longFloats_ = pattern_.longFloats(courses(), wales(), spec_.maxFloat);
 }
 
 namespace {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <numbers>
 
 #include "knitsim/errors.hpp"
 
@@ -31,11 +33,147 @@ CellPlace placeOf(const LayerLoop& l, double w) {
   return p;
 }
 
+// A jacquard's yarn between the layers, where it misses a cell: raised off the sinker line, where
+// the yarn that knits there crosses between the beds, by this many yarn diameters for the course's
+// first pass and one more for each pass after it (two yarns missing one cell lie one over the
+// other).
+constexpr double kMissLift = 1.2;
+// Of the cell's width, over which a yarn leaving (or coming to) its layer reaches z = 0.
+constexpr double kMissTurn = 0.3;
+
+double smoothstep(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+// Parameters as coursePaths gives them: every cell an equal share, chord length within it.
+std::vector<double> cellParameters(const std::vector<Vec3>& points, const Vec3& drift, bool closed,
+                                   size_t course) {
+  const long n = static_cast<long>(points.size()) / kCellDataPoints;
+  std::vector<double> parameters(points.size(), 0.0);
+  for (long k = 0; k < n; ++k) {
+    std::array<double, kCellDataPoints + 1> cum{};
+    for (int q = 0; q < kCellDataPoints; ++q) {
+      const size_t a = idx(k) * kCellDataPoints + idx(q);
+      // Chords before the helix's climb (added by the caller): a round's last point closes on its first.
+      const Vec3 next = a + 1 < points.size() ? points[a + 1] : closed ? points[0] : points[0] + drift;
+      const double chord = (next - points[a]).norm();
+      if (!(chord > 0.0))
+        throw InvalidParameterError("knitout", "course " + std::to_string(course) + ", loop " +
+                                                   std::to_string(k) + ": two data points of the yarn coincide");
+      cum[idx(q) + 1] = cum[idx(q)] + chord;
+    }
+    for (int q = 0; q < kCellDataPoints; ++q)
+      parameters[idx(k) * kCellDataPoints + idx(q)] =
+          (static_cast<double>(k) + cum[idx(q)] / cum.back()) / static_cast<double>(n);
+  }
+  return parameters;
+}
+
+// The cell's 16 points for a loop of `shape` placed in `place` (a half column keeps the loop's
+// width W about the half column's centre; only its sinker points P0, P9, P16 lie in the half).
+std::array<Vec3, kCellDataPoints> placedLoop(StitchType shape, const LoopParameters& loop, int held,
+                                             bool back, const CellPlace& place) {
+  const double w = loop.loopWidth;
+  const bool half = place.width < w;
+  // A tuck lies on its layer's inner side, behind the loop held with it.
+  auto cell = loopCellPoints(shape, loop, held, back ? -1 : 1, zeroDisplacements());
+  for (int q = 0; q < kCellDataPoints; ++q) {
+    Vec3& p = cell[idx(q)];
+    if (place.direction < 0) p.x() = w - p.x();
+    const bool sinker = q == 0 || q == 1 || q == kCellDataPoints - 1;
+    if (!half) p.x() += place.x0;
+    else if (sinker) p.x() = place.x0 + 0.5 * p.x();
+    else p.x() += place.x0 + 0.25 * w - 0.5 * w;
+  }
+  return cell;
+}
+
+StitchType shapeOf(const LayerLoop& l) {
+  return l.type == StitchType::Tuck ? StitchType::Tuck : l.back ? StitchType::Purl : StitchType::Knit;
+}
+
+// A jacquard's course: one path per yarn through every cell, left to right. The yarn's own loops
+// lie on their layers (zs out from z = 0); past the other yarns' cells it lies between the layers
+// at z = 0, raised off the sinker line (kMissLift); a sinker point between two cells lies halfway
+// between the two cells' levels, as where interlock's yarn crosses between the beds.
+std::vector<CoursePath> jacquardPaths(const LayerCourse& course, size_t i, const LoopParameters& loop,
+                                      double zs, double yarnDiameter) {
+  const long n = static_cast<long>(course.loops.size());
+  std::vector<CellPlace> places;
+  for (const LayerLoop& l : course.loops) places.push_back(placeOf(l, loop.loopWidth));
+  if (places.empty()) return {};
+  const Vec3 drift(places.back().end() - places.front().start(), 0.0, 0.0);
+  std::vector<int> yarns;  // slot order: first appearance along the cells
+  for (const LayerLoop& l : course.loops)
+    if (l.loop >= 0 && std::find(yarns.begin(), yarns.end(), l.yarn) == yarns.end()) yarns.push_back(l.yarn);
+  std::vector<CoursePath> paths;
+  for (int slot = 0; slot < static_cast<int>(yarns.size()); ++slot) {
+    const int yarn = yarns[idx(slot)];
+    const auto own = [&](long k) {
+      const LayerLoop& l = course.loops[idx(((k % n) + n) % n)];
+      return l.loop >= 0 && l.yarn == yarn;
+    };
+    const auto level = [&](long k) {
+      return own(k) ? (course.loops[idx(((k % n) + n) % n)].back ? -zs : zs) : 0.0;
+    };
+    const auto sinkerZ = [&](long k) { return 0.5 * (level(k - 1) + level(k)); };
+    const auto pass = std::find(course.passYarns.begin(), course.passYarns.end(), yarn);
+    const double rank = pass == course.passYarns.end() ? 0.0 : static_cast<double>(pass - course.passYarns.begin());
+    const double lift = (kMissLift + rank) * yarnDiameter;
+    // Runs of missed cells, on the cyclic course as coursePaths finds floats.
+    std::vector<long> runStart(idx(n), 0), runLength(idx(n), 1);
+    for (long k = 0; k < n; ++k) {
+      if (own(k)) continue;
+      long start = 0;
+      while (start < n && !own(k - start - 1)) ++start;
+      long len = start + 1;
+      while (len < n && !own(k + len - start)) ++len;
+      runStart[idx(k)] = start;
+      runLength[idx(k)] = len;
+    }
+    std::vector<StitchType> cells(idx(n), StitchType::Miss);
+    std::vector<Vec3> points(idx(n) * kCellDataPoints);
+    for (long k = 0; k < n; ++k) {
+      const LayerLoop& l = course.loops[idx(k)];
+      const CellPlace& place = places[idx(k)];
+      Vec3* out = &points[idx(k) * kCellDataPoints];
+      const double z0 = sinkerZ(k), z1 = sinkerZ(k + 1);
+      if (own(k)) {
+        cells[idx(k)] = shapeOf(l);
+        const auto cell = placedLoop(cells[idx(k)], loop, l.held, l.back, place);
+        const double z = level(k);
+        for (int q = 0; q < kCellDataPoints; ++q) {
+          Vec3 p = cell[idx(q)];
+          p.z() += q == 0 ? z0 : q == 1 ? 0.5 * (z0 + z) : q == kCellDataPoints - 1 ? 0.5 * (z + z1) : z;
+          out[q] = p;
+        }
+      } else {
+        // Down to z = 0 and up off the sinker line quickly, flat between the layers.
+        for (int q = 0; q < kCellDataPoints; ++q) {
+          const double fx = static_cast<double>(q) / kCellDataPoints;
+          const double s = (static_cast<double>(runStart[idx(k)]) + fx) / static_cast<double>(runLength[idx(k)]);
+          const double bow = std::pow(std::sin(std::numbers::pi * s), 0.3);
+          const double z = z0 * (1.0 - smoothstep(fx / kMissTurn)) +
+                           z1 * smoothstep((fx - (1.0 - kMissTurn)) / kMissTurn);
+          out[q] = Vec3(place.x0 + fx * place.width, lift * bow, z);
+        }
+      }
+    }
+    std::vector<double> parameters = cellParameters(points, drift, false, i);
+    PeriodicInterpolation fit = interpolatePeriodic(points, drift, parameters, 3);
+    paths.push_back(CoursePath{slot, yarn, std::move(cells), std::move(points), std::move(parameters),
+                               std::move(fit.curve)});
+  }
+  return paths;
+}
+
 }  // namespace
 
 long TwoLayerBody::loopCount() const {
   long n = 0;
-  for (const LayerCourse& c : courses) n += static_cast<long>(c.loops.size());
+  for (const LayerCourse& c : courses)
+    for (const LayerLoop& l : c.loops) n += l.loop >= 0 ? 1 : 0;
   return n;
 }
 
@@ -45,16 +183,41 @@ StitchChart twoLayerChart(const TwoLayerBody& body) {
   cells.reserve(idx(long{columns} * static_cast<long>(body.courses.size())));
   for (const LayerCourse& c : body.courses)
     for (const LayerLoop& l : c.loops)
-      cells.push_back(l.type == StitchType::Tuck ? StitchType::Tuck
-                      : l.back                   ? StitchType::Purl
-                                                 : StitchType::Knit);
+      cells.push_back(l.type == StitchType::Miss ? StitchType::Miss : shapeOf(l));
   return StitchChart(static_cast<int>(body.courses.size()), columns, std::move(cells));
+}
+
+std::optional<ColorChart> twoLayerColorChart(const TwoLayerBody& body) {
+  if (!body.jacquard || body.courses.empty()) return std::nullopt;
+  ColorChart chart;
+  chart.rows = static_cast<int>(body.courses.size());
+  chart.columns = body.cellsPerCourse();
+  chart.source = body.source;
+  chart.cells.reserve(idx(long{chart.rows} * chart.columns));
+  bool several = false;
+  int first = -1;
+  for (const LayerCourse& c : body.courses) {
+    int fill = -1;
+    for (const LayerLoop& l : c.loops)
+      if (l.loop >= 0 && fill < 0) fill = l.yarn;
+    for (const LayerLoop& l : c.loops) {
+      if (l.loop >= 0) fill = l.yarn;
+      if (fill > 9)
+        throw ChartError(body.source + ": the body is knitted by " + std::to_string(fill + 1) +
+                         " or more carriers; a colour chart indexes at most 10 colours");
+      if (first < 0) first = fill;
+      several = several || fill != first;
+      chart.cells.push_back(static_cast<std::uint8_t>(std::max(0, fill)));
+    }
+  }
+  if (!several) return std::nullopt;
+  return chart;
 }
 
 double layerOffset(const TwoLayerBody& body, double yarnDiameter) {
   const bool tube = std::any_of(body.courses.begin(), body.courses.end(),
                                 [](const LayerCourse& c) { return c.closed; });
-  return (tube ? 0.6 : 0.5) * yarnDiameter;
+  return (body.jacquard ? 1.0 : tube ? 0.6 : 0.5) * yarnDiameter;
 }
 
 std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& body,
@@ -68,6 +231,10 @@ std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& bod
     const LayerCourse& course = body.courses[i];
     const long n = static_cast<long>(course.loops.size());
     if (n == 0) throw InvalidParameterError("knitout", "course " + std::to_string(i) + " makes no loops");
+    if (body.jacquard) {
+      rows.push_back(jacquardPaths(course, i, loop, zs, yarnDiameter));
+      continue;
+    }
     std::vector<CellPlace> places;
     places.reserve(idx(n));
     for (const LayerLoop& l : course.loops) places.push_back(placeOf(l, w));
@@ -93,14 +260,9 @@ std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& bod
       // A loop of half a column (full rib) keeps the whole loop's width W, about the half
       // column's centre: each layer is then a jersey of pitch W, and only its sinker points (P0,
       // P9, P16) are drawn into the half column, where the yarn crosses to the other bed.
-      const bool half = place.width < w;
-      LoopParameters cellLoop = loop;
-      const StitchType shape = l.type == StitchType::Tuck ? StitchType::Tuck
-                               : l.back                   ? StitchType::Purl
-                                                          : StitchType::Knit;
+      const StitchType shape = shapeOf(l);
       path.cells.push_back(shape);
-      // A tuck lies on its layer's inner side, behind the loop held with it.
-      const auto cell = loopCellPoints(shape, cellLoop, l.held, l.back ? -1 : 1, zeroDisplacements());
+      const auto cell = placedLoop(shape, loop, l.held, l.back, place);
       const double side = l.back ? -1.0 : 1.0;
       // 1 where the neighbour is on the same bed (the yarn stays on the layer), 0 where it goes
       // over to the other bed (it crosses z = 0 at the shared sinker point).
@@ -108,11 +270,6 @@ std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& bod
       const double stayAfter = after.back == l.back ? 1.0 : 0.0;
       for (int q = 0; q < kCellDataPoints; ++q) {
         Vec3 p = cell[idx(q)];
-        if (place.direction < 0) p.x() = w - p.x();
-        const bool sinker = q == 0 || q == 1 || q == kCellDataPoints - 1;
-        if (!half) p.x() += place.x0;
-        else if (sinker) p.x() = place.x0 + 0.5 * p.x();
-        else p.x() += place.x0 + 0.25 * w - 0.5 * w;
         // q = 0 is P0 on the sinker line, q = 1 P9 just above it; q = 15 is P16, the last before
         // the next cell's P0. Elsewhere the loop lies on its layer.
         double blend = 1.0;
@@ -123,27 +280,7 @@ std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& bod
         path.dataPoints[idx(k) * kCellDataPoints + idx(q)] = p;
       }
     }
-    // Parameters as coursePaths gives them: every cell an equal share, chord length within it.
-    path.parameters.assign(path.dataPoints.size(), 0.0);
-    for (long k = 0; k < n; ++k) {
-      std::array<double, kCellDataPoints + 1> cum{};
-      for (int q = 0; q < kCellDataPoints; ++q) {
-        const size_t a = idx(k) * kCellDataPoints + idx(q);
-        // Chords before the helix's climb (added below): a round's last point closes on its first.
-        const Vec3 next = a + 1 < path.dataPoints.size() ? path.dataPoints[a + 1]
-                          : course.closed                ? path.dataPoints[0]
-                                                         : path.dataPoints[0] + drift;
-        const double chord = (next - path.dataPoints[a]).norm();
-        if (!(chord > 0.0))
-          throw InvalidParameterError("knitout", "course " + std::to_string(i) + ", loop " +
-                                                     std::to_string(k) +
-                                                     ": two data points of the yarn coincide");
-        cum[idx(q) + 1] = cum[idx(q)] + chord;
-      }
-      for (int q = 0; q < kCellDataPoints; ++q)
-        path.parameters[idx(k) * kCellDataPoints + idx(q)] =
-            (static_cast<double>(k) + cum[idx(q)] / cum.back()) / static_cast<double>(n);
-    }
+    path.parameters = cellParameters(path.dataPoints, drift, course.closed, i);
     // The helix climbs evenly along the yarn: each point rises by its share of the round, so a
     // loop and the loop pulled through it a round later rise alike and keep their interlacing.
     if (course.closed)

@@ -65,7 +65,9 @@ bool setStitchKeyFromText(FabricSpec& spec, std::string_view key, const std::str
       // geometry; the pattern is their chart, one cell a loop.
       auto body = std::make_shared<const TwoLayerBody>(knitout::twoLayerBody(graph, text));
       spec.pattern = twoLayerChart(*body);
-      if (spec.colorworkFile.empty()) spec.colorwork.reset();
+      // A jacquard's carriers colour its cells in the order they come in (a --colorwork file is
+      // kept, and refused by Fabric).
+      if (spec.colorworkFile.empty()) spec.colorwork = twoLayerColorChart(*body);
       takeKnitoutBody(spec, graph, text, static_cast<int>(body->courses.size()), body->cellsPerCourse());
       spec.twoLayer = std::move(body);
       spec.explicitKeys.insert(std::string(key));
