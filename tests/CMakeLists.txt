@@ -138,6 +138,14 @@ target_compile_definitions(knitsim_knitout_layers_tests PRIVATE
   KNITSIM_EXE="$<TARGET_FILE:knitsim>" KNITSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(knitsim_knitout_layers_tests knitsim)
 gtest_discover_tests(knitsim_knitout_layers_tests DISCOVERY_TIMEOUT 60)
+# Double-bed jacquard knitout programs from a generator: each carrier's yarn through its course on
+# its beds' layers, in its colour, C², clear of the other yarns; the refused bodies.
+add_executable(knitsim_knitout_jacquard_tests test_knitout_jacquard.cpp)
+target_link_libraries(knitsim_knitout_jacquard_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_knitout_jacquard_tests PRIVATE
+  KNITSIM_EXE="$<TARGET_FILE:knitsim>" KNITSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(knitsim_knitout_jacquard_tests knitsim)
+gtest_discover_tests(knitsim_knitout_jacquard_tests DISCOVERY_TIMEOUT 60)
 # Loops knitout programs move to other needles: decreases, eyelets and cables, their crossing
 # order, holes, C² yarns and clearance, from the example programs and seeded random swatches.
 add_executable(knitsim_knitout_moves_tests test_knitout_moves.cpp)

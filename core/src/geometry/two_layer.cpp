@@ -33,13 +33,19 @@ CellPlace placeOf(const LayerLoop& l, double w) {
   return p;
 }
 
-// A jacquard's yarn between the layers, where it misses a cell: raised off the sinker line, where
-// the yarn that knits there crosses between the beds, by this many yarn diameters for the course's
-// first pass and one more for each pass after it (two yarns missing one cell lie one over the
-// other).
-constexpr double kMissLift = 1.2;
-// Of the cell's width, over which a yarn leaving (or coming to) its layer reaches z = 0.
-constexpr double kMissTurn = 0.3;
+// A jacquard's yarn between the layers, where it misses a cell: raised off the sinker line (where
+// the yarn that knits there crosses between the beds) by kMissLift yarn diameters, and kMissStep
+// more for each other yarn missing the cell that was knitted before it in the course (two yarns
+// missing one cell lie one over the other). Chosen, with the turn and the offset below, for the
+// clearance the tests measure (tests/test_knitout_jacquard.cpp).
+constexpr double kMissLift = 1.1;
+constexpr double kMissStep = 0.9;
+// Of a cell's width, over which a missing yarn leaves its layer at the end of a run of misses: it
+// rises off the sinker line over the first kMissRise of it while it goes over to z = 0.
+constexpr double kMissTurn = 0.7;
+constexpr double kMissRise = 0.6;
+// The layers' offset from z = 0, in yarn diameters: room between them for the missing yarns.
+constexpr double kJacquardOffset = 1.1;
 
 double smoothstep(double t) {
   t = std::clamp(t, 0.0, 1.0);
@@ -95,8 +101,9 @@ StitchType shapeOf(const LayerLoop& l) {
 
 // A jacquard's course: one path per yarn through every cell, left to right. The yarn's own loops
 // lie on their layers (zs out from z = 0); past the other yarns' cells it lies between the layers
-// at z = 0, raised off the sinker line (kMissLift); a sinker point between two cells lies halfway
-// between the two cells' levels, as where interlock's yarn crosses between the beds.
+// at z = 0, raised off the sinker line (kMissLift). Between two of its own loops a sinker point
+// lies halfway between their layers (z = 0 where the yarn crosses between the beds, as in
+// interlock); between its loop and a miss it lies on the loop's layer, where the yarn leaves it.
 std::vector<CoursePath> jacquardPaths(const LayerCourse& course, size_t i, const LoopParameters& loop,
                                       double zs, double yarnDiameter) {
   const long n = static_cast<long>(course.loops.size());
@@ -104,23 +111,32 @@ std::vector<CoursePath> jacquardPaths(const LayerCourse& course, size_t i, const
   for (const LayerLoop& l : course.loops) places.push_back(placeOf(l, loop.loopWidth));
   if (places.empty()) return {};
   const Vec3 drift(places.back().end() - places.front().start(), 0.0, 0.0);
+  const auto cellAt = [&](long k) -> const LayerLoop& { return course.loops[idx(((k % n) + n) % n)]; };
   std::vector<int> yarns;  // slot order: first appearance along the cells
   for (const LayerLoop& l : course.loops)
     if (l.loop >= 0 && std::find(yarns.begin(), yarns.end(), l.yarn) == yarns.end()) yarns.push_back(l.yarn);
+  // The order the course's passes were knitted in.
+  const auto passRank = [&](int yarn) {
+    const auto it = std::find(course.passYarns.begin(), course.passYarns.end(), yarn);
+    return static_cast<long>(it - course.passYarns.begin());
+  };
   std::vector<CoursePath> paths;
   for (int slot = 0; slot < static_cast<int>(yarns.size()); ++slot) {
     const int yarn = yarns[idx(slot)];
-    const auto own = [&](long k) {
-      const LayerLoop& l = course.loops[idx(((k % n) + n) % n)];
-      return l.loop >= 0 && l.yarn == yarn;
+    const auto own = [&](long k) { return cellAt(k).loop >= 0 && cellAt(k).yarn == yarn; };
+    const auto level = [&](long k) { return own(k) ? (cellAt(k).back ? -zs : zs) : 0.0; };
+    const auto sinkerZ = [&](long k) {
+      if (own(k - 1) && own(k)) return 0.5 * (level(k - 1) + level(k));
+      return own(k - 1) ? level(k - 1) : level(k);
     };
-    const auto level = [&](long k) {
-      return own(k) ? (course.loops[idx(((k % n) + n) % n)].back ? -zs : zs) : 0.0;
+    // How high it lies where it misses cell k: over the other missing yarns knitted before it.
+    const auto liftAt = [&](long k) {
+      double above = 0.0;
+      for (const int other : yarns)
+        if (other != yarn && !(cellAt(k).loop >= 0 && cellAt(k).yarn == other) && passRank(other) < passRank(yarn))
+          above += 1.0;
+      return (kMissLift + kMissStep * above) * yarnDiameter;
     };
-    const auto sinkerZ = [&](long k) { return 0.5 * (level(k - 1) + level(k)); };
-    const auto pass = std::find(course.passYarns.begin(), course.passYarns.end(), yarn);
-    const double rank = pass == course.passYarns.end() ? 0.0 : static_cast<double>(pass - course.passYarns.begin());
-    const double lift = (kMissLift + rank) * yarnDiameter;
     // Runs of missed cells, on the cyclic course as coursePaths finds floats.
     std::vector<long> runStart(idx(n), 0), runLength(idx(n), 1);
     for (long k = 0; k < n; ++k) {
@@ -148,16 +164,27 @@ std::vector<CoursePath> jacquardPaths(const LayerCourse& course, size_t i, const
           p.z() += q == 0 ? z0 : q == 1 ? 0.5 * (z0 + z) : q == kCellDataPoints - 1 ? 0.5 * (z + z1) : z;
           out[q] = p;
         }
-      } else {
-        // Down to z = 0 and up off the sinker line quickly, flat between the layers.
-        for (int q = 0; q < kCellDataPoints; ++q) {
-          const double fx = static_cast<double>(q) / kCellDataPoints;
-          const double s = (static_cast<double>(runStart[idx(k)]) + fx) / static_cast<double>(runLength[idx(k)]);
-          const double bow = std::pow(std::sin(std::numbers::pi * s), 0.3);
-          const double z = z0 * (1.0 - smoothstep(fx / kMissTurn)) +
-                           z1 * smoothstep((fx - (1.0 - kMissTurn)) / kMissTurn);
-          out[q] = Vec3(place.x0 + fx * place.width, lift * bow, z);
-        }
+        continue;
+      }
+      const long start = runStart[idx(k)], length = runLength[idx(k)];
+      const double liftHere = liftAt(k);
+      for (int q = 0; q < kCellDataPoints; ++q) {
+        const double fx = static_cast<double>(q) / kCellDataPoints;
+        // From the nearer end of the run of misses (in cells): the yarn rises off the sinker line
+        // along its layer, then goes over to z = 0.
+        const double fromStart = static_cast<double>(start) + fx;
+        const double fromEnd = static_cast<double>(length) - fromStart;
+        const bool nearStart = fromStart <= fromEnd;
+        const double t = std::min(fromStart, fromEnd) / kMissTurn;
+        const double endZ = nearStart ? sinkerZ(k - start) : sinkerZ(k - start + length);
+        // Where the lift changes (the yarns missing beside it change), halfway between the cells.
+        double lift = liftHere;
+        if (fx < 0.5 && start > 0) lift += (0.5 * (liftAt(k - 1) + liftHere) - liftHere) * (1.0 - smoothstep(2.0 * fx));
+        if (fx >= 0.5 && start + 1 < length)
+          lift += (0.5 * (liftAt(k + 1) + liftHere) - liftHere) * smoothstep(2.0 * fx - 1.0);
+        const double y = lift * smoothstep(t / kMissRise);
+        const double z = endZ * (1.0 - smoothstep(t));
+        out[q] = Vec3(place.x0 + fx * place.width, y, z);
       }
     }
     std::vector<double> parameters = cellParameters(points, drift, false, i);
@@ -217,7 +244,7 @@ std::optional<ColorChart> twoLayerColorChart(const TwoLayerBody& body) {
 double layerOffset(const TwoLayerBody& body, double yarnDiameter) {
   const bool tube = std::any_of(body.courses.begin(), body.courses.end(),
                                 [](const LayerCourse& c) { return c.closed; });
-  return (body.jacquard ? 1.0 : tube ? 0.6 : 0.5) * yarnDiameter;
+  return (body.jacquard ? kJacquardOffset : tube ? 0.6 : 0.5) * yarnDiameter;
 }
 
 std::vector<std::vector<CoursePath>> twoLayerCoursePaths(const TwoLayerBody& body,

@@ -91,7 +91,7 @@ struct TwoLayerBody {
 
 //! How far each layer's sinker plane lies from z = 0 (zs above), for yarns of diameter d: for a
 //! tube 0.6·d (the centrelines of the layers' facing sides 1.2·d apart, so that the two layers
-//! clear each other), for interlocked layers d/2, for a jacquard d (room between the layers for
+//! clear each other), for interlocked layers d/2, for a jacquard 1.1·d (room between the layers for
 //! the yarns that miss).
 [[nodiscard]] double layerOffset(const TwoLayerBody& body, double yarnDiameter);
 

@@ -1,0 +1,360 @@
+// Double-bed jacquard knitout programs (docs/knitout.md, "Two-layer fabrics"): seeded random colour
+// charts of 2 or 3 carriers, knitted by a small generator with birdseye or ladder (striped)
+// backing, checked by invariants of their geometry:
+// - every course has one cell per needle and bed, and each carrier's yarn makes a loop exactly in
+//   the cells the program knits with it (nothing else is drawn), in its colour (--colors, in the
+//   order of `in`);
+// - every loop lies on its bed's layer (front-bed loops in front, back-bed loops behind), and a
+//   yarn passing the cells of the other yarns lies between the layers;
+// - every loop's legs cross its parent's head on its bed's side; every yarn is C²;
+// - yarns of different courses, and the different yarns of one course, keep a clearance of at
+//   least kClearanceFraction·d between centrelines (measured, as a lower bound by sampling);
+// - what cannot be laid out is refused with FILE:LINE, and the commands draw a jacquard.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "knitsim/errors.hpp"
+#include "knitsim/fabric.hpp"
+#include "knitsim/geometry/two_layer.hpp"
+#include "knitsim/machine/machine_settings.hpp"
+#include "knitsim/spec/spec.hpp"
+#include "knitsim/stitch/knitout.hpp"
+#include "knitsim/stitch/knitout_layers.hpp"
+#include "crossings_check.hpp"
+#include "process.hpp"
+#include "temp_dir.hpp"
+#include "test_support.hpp"
+
+namespace knitsim {
+namespace {
+
+namespace fs = std::filesystem;
+using test::kOptimizedBuild;
+using test::testSeed;
+
+// The least centreline distance between yarns of different courses, and between the different
+// yarns of one course, as a fraction of d: seeded swatches (KNITSIM_TEST_SEED 1 to 5 and the
+// default, 48 of them) measured 0.64·d to 0.75·d between courses and 0.68·d within a course
+// (KNITSIM_JACQUARD_CLEARANCE=1 prints each).
+constexpr double kClearanceFraction = 0.55;
+
+const fs::path kData = fs::path(KNITSIM_SOURCE_DIR) / "tests" / "data" / "knitout";
+
+class TempDir : public test::TempDir {
+ public:
+  TempDir() : test::TempDir("knitsim_jacquard") {}
+};
+
+enum class Backing { Birdseye, Ladder };
+const char* name(Backing b) { return b == Backing::Birdseye ? "birdseye" : "ladder"; }
+
+// chart[i][j]: the colour (0 .. colours-1) of front needle j + 1 in body course i.
+using ColourChart = std::vector<std::vector<int>>;
+
+ColourChart randomChart(std::mt19937& rng, int colours, int needles, int courses) {
+  ColourChart chart(static_cast<size_t>(courses), std::vector<int>(static_cast<size_t>(needles)));
+  for (auto& row : chart)
+    for (int& c : row) c = std::uniform_int_distribution<int>(0, colours - 1)(rng);
+  // Every carrier knits the front in the first course (it comes in there).
+  for (int k = 0; k < colours && k < needles; ++k) chart[0][static_cast<size_t>(k)] = k;
+  return chart;
+}
+
+// Whether the pass of colour k in course i knits back needle j (1-based).
+bool knitsBack(Backing backing, int colours, int i, int k, int j) {
+  // Birdseye: the colours take the back needles in turn along the bed, shifting every course;
+  // ladder (striped): one colour's pass knits every back needle, a different colour each course.
+  return backing == Backing::Birdseye ? (j + i + k) % colours == 0 : k == i % colours;
+}
+
+// A knit cast-on of the first carrier on both beds at racking 0.25, then each course of `chart`:
+// one pass per colour (carriers 3, 4, ... brought in in order), all in the course's direction,
+// each knitting its colour's front needles and its share of the back needles (f before b going
+// right, b before f going left: bed-position order at racking 0.25); a carrier with nothing to
+// knit misses across. `doubleBack` makes the last colour's pass of that course also knit back
+// needle 1 (a needle knitted twice in one course).
+std::string jacquardProgram(const ColourChart& chart, int colours, Backing backing, int doubleBack = -1) {
+  const int needles = static_cast<int>(chart.front().size());
+  std::ostringstream k;
+  k << ";!knitout-2\n;;Carriers: 1 2 3 4 5 6 7 8 9 10\n;;Gauge: 15\ninhook 3\nrack 0.25\n";
+  for (int j = 1; j <= needles; ++j) k << "knit + f" << j << " 3\nknit + b" << j << " 3\n";
+  k << "releasehook 3\n";
+  for (int i = 0; i < static_cast<int>(chart.size()); ++i) {
+    const char dir = i % 2 == 0 ? '-' : '+';
+    for (int c = 0; c < colours; ++c) {
+      const int carrier = 3 + c;
+      std::ostringstream pass;
+      int made = 0;
+      for (int n = 0; n < needles; ++n) {
+        const int j = dir == '+' ? n + 1 : needles - n;
+        const bool front = chart[static_cast<size_t>(i)][static_cast<size_t>(j - 1)] == c;
+        const bool back = knitsBack(backing, colours, i, c, j) || (i == doubleBack && c == colours - 1 && j == 1);
+        const auto f = [&] {
+          if (front) pass << "knit " << dir << " f" << j << " " << carrier << "\n", ++made;
+        };
+        const auto b = [&] {
+          if (back) pass << "knit " << dir << " b" << j << " " << carrier << "\n", ++made;
+        };
+        if (dir == '+') f(), b();
+        else b(), f();
+      }
+      if (made == 0) pass << "miss " << dir << " f" << (dir == '+' ? needles : 1) << " " << carrier << "\n";
+      if (i == 0 && c > 0) k << "inhook " << carrier << "\n";
+      k << pass.str();
+      if (i == 0 && c > 0) k << "releasehook " << carrier << "\n";
+    }
+  }
+  for (int c = 0; c < colours; ++c) k << "outhook " << 3 + c << "\n";
+  return k.str();
+}
+
+fs::path writeProgram(const TempDir& dir, const std::string& name, const std::string& text) {
+  const fs::path p = dir.path() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+Fabric knitoutFabric(const fs::path& program, FabricSpec spec = {}) {
+  setSpecField(spec, "knitout", program.string());
+  return Fabric(resolveFabricSpec(spec));
+}
+
+const std::vector<std::string> kColours = {"#f2ead8", "#1f3a73", "#b02020"};
+
+// The slot of course i whose yarn is `yarn` (-1 if none).
+int slotOf(const Fabric& f, int i, int yarn) {
+  for (int s = 0; s < f.courseYarnCount(i); ++s)
+    if (f.coursePath(i, s).color == yarn) return s;
+  return -1;
+}
+
+// The least distance between centrelines of different courses, or of different yarns of one
+// course, as a lower bound: cells sampled coarsely, the pairs that may come within `floor`
+// sampled finely, less the longest step between samples. `where` says which pair it was.
+double clearance(const Fabric& f, double floor, std::string& where, bool sameCourse = false) {
+  const int n = f.wales();
+  const auto samples = [&](int course, int slot, int cell, int count, double& step) {
+    std::vector<Vec3> points;
+    for (int k = 0; k <= count; ++k) {
+      points.push_back(f.coursePoint(course, cell + static_cast<double>(k) / count, slot));
+      if (k > 0) step = std::max(step, (points[static_cast<size_t>(k)] - points[static_cast<size_t>(k - 1)]).norm());
+    }
+    return points;
+  };
+  const auto least = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const Vec3& p : a)
+      for (const Vec3& q : b) d = std::min(d, (p - q).norm());
+    return d;
+  };
+  constexpr int kCoarse = 24, kFine = 240;
+  double coarseStep = 0.0;
+  struct Piece {
+    int course, slot, cell;
+    std::vector<Vec3> points;
+  };
+  std::vector<Piece> pieces;
+  for (int i = 0; i < f.courses(); ++i)
+    for (int s = 0; s < f.courseYarnCount(i); ++s)
+      for (int k = 0; k < n; ++k) pieces.push_back({i, s, k, samples(i, s, k, kCoarse, coarseStep)});
+  const double reach = f.loop().loopHeight + 4.0 * f.loop().courseSpacing;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t a = 0; a < pieces.size(); ++a)
+    for (size_t b = a + 1; b < pieces.size(); ++b) {
+      const Piece& p = pieces[a];
+      const Piece& q = pieces[b];
+      if (p.course == q.course && p.slot == q.slot) continue;  // one yarn: its own cells
+      if ((p.course == q.course) != sameCourse) continue;
+      if ((q.course - p.course) * f.loop().courseSpacing > reach) continue;
+      const double d = least(p.points, q.points);
+      if (d - 2.0 * coarseStep >= std::min(best, floor)) continue;
+      double fineStep = 0.0;
+      const double bound = least(samples(p.course, p.slot, p.cell, kFine, fineStep),
+                                 samples(q.course, q.slot, q.cell, kFine, fineStep)) -
+                           fineStep;
+      if (bound < best) {
+        best = bound;
+        Vec3 pa = Vec3::Zero(), pb = Vec3::Zero();
+        double dd = 1e300;
+        double step2 = 0.0;
+        for (const Vec3& x : samples(p.course, p.slot, p.cell, kFine, step2))
+          for (const Vec3& y : samples(q.course, q.slot, q.cell, kFine, step2))
+            if ((x - y).norm() < dd) dd = (x - y).norm(), pa = x, pb = y;
+        std::ostringstream at;
+        at << " at (" << pa.x() << ", " << pa.y() << ", " << pa.z() << ") and (" << pb.x() << ", " << pb.y() << ", " << pb.z() << ")";
+        where = "course " + std::to_string(p.course) + " yarn " + std::to_string(p.slot) + " cell " +
+                std::to_string(p.cell) + " against course " + std::to_string(q.course) + " yarn " +
+                std::to_string(q.slot) + " cell " + std::to_string(q.cell) + at.str();
+      }
+    }
+  return best;
+}
+
+TEST(KnitoutJacquard, CarriersKnitTheirCellsOnTheirLayersInTheirColours) {
+  std::mt19937 rng(testSeed(71));
+  TempDir dir;
+  const int trials = kOptimizedBuild ? 8 : 2;
+  for (int trial = 0; trial < trials; ++trial) {
+    const int colours = trial % 4 < 2 ? 2 : 3;
+    const Backing backing = trial % 2 == 0 ? Backing::Birdseye : Backing::Ladder;
+    const int needles = std::uniform_int_distribution<int>(4, kOptimizedBuild ? 8 : 5)(rng);
+    const int courses = std::uniform_int_distribution<int>(3, kOptimizedBuild ? 6 : 4)(rng);
+    const double length = std::uniform_real_distribution<double>(2.4, 3.4)(rng);
+    const ColourChart chart = randomChart(rng, colours, needles, courses);
+    std::ostringstream said;
+    said << colours << "-colour " << name(backing) << " jacquard, " << needles << " needles, "
+         << courses << " courses, stitch length " << length << ", chart (course 0 first):";
+    for (const auto& row : chart) {
+      said << " ";
+      for (const int c : row) said << c;
+    }
+    const std::string what = said.str();
+    const fs::path program = writeProgram(dir, "jacquard.k", jacquardProgram(chart, colours, backing));
+    const knitout::StitchGraph graph = knitout::loadKnitoutFile(program);
+    ASSERT_NE(graph.twoLayerLine(), 0) << what;
+    FabricSpec spec;
+    setSpecField(spec, "stitch_length", std::to_string(length));
+    std::string colors;
+    for (int c = 0; c < colours; ++c) colors += (c ? "," : "") + kColours[static_cast<size_t>(c)];
+    setSpecField(spec, "colors", colors);
+    const Fabric f = knitoutFabric(program, spec);
+    ASSERT_TRUE(f.isTwoLayer()) << what;
+    const TwoLayerBody& body = *f.spec().twoLayer;
+    ASSERT_TRUE(body.jacquard) << what;
+    ASSERT_EQ(f.courses(), courses) << what;
+    ASSERT_EQ(f.wales(), 2 * needles) << what;
+    const double d = f.loop().yarnDiameter;
+
+    // Every body loop in exactly one cell, of its needle and bed, in its course.
+    std::map<int, int> drawn;
+    long bodyLoops = 0;
+    for (const knitout::Loop& l : graph.loops()) bodyLoops += l.castOn ? 0 : 1;
+    EXPECT_EQ(body.loopCount(), bodyLoops) << what;
+    for (int i = 0; i < courses; ++i) {
+      const LayerCourse& course = body.courses[static_cast<size_t>(i)];
+      for (int k = 0; k < f.wales(); ++k) {
+        const LayerLoop& cell = course.loops[static_cast<size_t>(k)];
+        ASSERT_GE(cell.loop, 0) << what << ": course " << i << " cell " << k << " has no loop";
+        const knitout::Loop& l = graph.loops()[static_cast<size_t>(cell.loop)];
+        ++drawn[cell.loop];
+        EXPECT_EQ(l.needle.index, 1 + k / 2) << what << ": course " << i << " cell " << k;
+        EXPECT_EQ(l.needle.bed == knitout::Bed::Back, k % 2 == 1) << what << ": course " << i << " cell " << k;
+        EXPECT_EQ(cell.back, k % 2 == 1) << what;
+      }
+    }
+    EXPECT_EQ(static_cast<long>(drawn.size()), bodyLoops) << what;
+
+    for (int i = 0; i < courses; ++i) {
+      const LayerCourse& course = body.courses[static_cast<size_t>(i)];
+      // The yarns of the course: each colour that knits in it, once.
+      std::vector<int> knitting;
+      for (const LayerLoop& l : course.loops)
+        if (std::find(knitting.begin(), knitting.end(), l.yarn) == knitting.end()) knitting.push_back(l.yarn);
+      ASSERT_EQ(f.courseYarnCount(i), static_cast<int>(knitting.size())) << what << ": course " << i;
+      for (int s = 0; s < f.courseYarnCount(i); ++s) {
+        const int yarn = f.coursePath(i, s).color;
+        EXPECT_EQ(f.courseYarnIndex(i, s), static_cast<std::uint16_t>(yarn)) << what;
+        EXPECT_EQ(f.courseYarn(i, s).color, parseHexColor("colors", kColours[static_cast<size_t>(yarn)])) << what;
+      }
+      for (int k = 0; k < f.wales(); ++k) {
+        const LayerLoop& cell = course.loops[static_cast<size_t>(k)];
+        const int j = k / 2;
+        // The front: the chart's colour; the back: the backing's.
+        if (!cell.back) {
+          EXPECT_EQ(cell.yarn, chart[static_cast<size_t>(i)][static_cast<size_t>(j)]) << what << ": course " << i << " needle " << j + 1;
+        } else {
+          EXPECT_TRUE(knitsBack(backing, colours, i, cell.yarn, j + 1)) << what << ": course " << i << " needle " << j + 1;
+        }
+        EXPECT_EQ(f.stitch(i, k).yarn, static_cast<std::uint16_t>(cell.yarn)) << what << ": course " << i << " cell " << k;
+        EXPECT_EQ(f.stitch(i, k).type, cell.back ? StitchType::Purl : StitchType::Knit) << what;
+        // Each yarn makes a loop exactly where the program knitted with it.
+        for (int s = 0; s < f.courseYarnCount(i); ++s) {
+          const CoursePath& path = f.coursePath(i, s);
+          const bool mine = path.color == cell.yarn;
+          EXPECT_EQ(path.cells[static_cast<size_t>(k)] != StitchType::Miss, mine)
+              << what << ": course " << i << " cell " << k << " yarn " << path.color;
+          // Loops on their bed's layer, the yarns passing them between the layers.
+          double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+          for (int q = 0; q <= 20; ++q) {
+            const double z = f.coursePoint(i, k + 0.2 + 0.6 * q / 20.0, s).z();
+            lo = std::min(lo, z), hi = std::max(hi, z);
+          }
+          if (!mine) {
+            // Its middle across the cell.
+            const double middle = (k / 2) * f.loop().loopWidth + (k % 2 == 0 ? 0.25 : 0.75) * f.loop().loopWidth;
+            Vec3 mid = f.coursePoint(i, k, s);
+            for (int q = 0; q <= 64; ++q) {
+              const Vec3 p = f.coursePoint(i, k + q / 64.0, s);
+              if (std::abs(p.x() - middle) < std::abs(mid.x() - middle)) mid = p;
+            }
+            EXPECT_LT(std::abs(mid.z()), 0.25 * d)
+                << what << ": course " << i << " cell " << k << ": yarn " << path.color << " misses off z = 0";
+          } else if (!cell.back) {
+            EXPECT_GT(lo, 0.5 * d) << what << ": course " << i << " front cell " << k << " not in front";
+          } else {
+            EXPECT_LT(hi, -0.5 * d) << what << ": course " << i << " back cell " << k << " not behind";
+          }
+        }
+      }
+    }
+
+    // Legs through the parent's head on the bed's side.
+    std::map<int, std::pair<int, int>> cellOf;  // loop -> (course, cell)
+    for (int i = 0; i < courses; ++i)
+      for (int k = 0; k < f.wales(); ++k)
+        cellOf[body.courses[static_cast<size_t>(i)].loops[static_cast<size_t>(k)].loop] = {i, k};
+    int crossings = 0;
+    for (const auto& [id, place] : cellOf) {
+      const auto [i, k] = place;
+      const LayerLoop& cell = body.courses[static_cast<size_t>(i)].loops[static_cast<size_t>(k)];
+      for (const int p : graph.loops()[static_cast<size_t>(id)].parents) {
+        const auto it = cellOf.find(p);
+        if (it == cellOf.end()) continue;  // the cast-on: not drawn
+        const auto [pi, pk] = it->second;
+        const int ps = slotOf(f, pi, body.courses[static_cast<size_t>(pi)].loops[static_cast<size_t>(pk)].yarn);
+        const int s = slotOf(f, i, cell.yarn);
+        const auto range = test::headRange(f, pi, ps, pk);
+        const auto xs = test::crossings(test::sampleStretch(f, i, s, k, k + 1, 160),
+                                        test::sampleStretch(f, pi, ps, range[0], range[1], 80));
+        EXPECT_GE(xs.size(), 2u) << what << ": loop " << id << " does not cross its parent's head";
+        for (const test::Crossing& x : xs) {
+          ++crossings;
+          if (!cell.back) {
+            EXPECT_GT(x.za, x.zb) << what << ": front loop " << id << " behind its parent's head";
+          } else {
+            EXPECT_LT(x.za, x.zb) << what << ": back loop " << id << " in front of its parent's head";
+          }
+        }
+      }
+    }
+    EXPECT_GE(crossings, 2 * 2 * needles * (courses - 1)) << what;
+    test::checkCoursesC2(f, what, false, 5);
+
+    std::string where, whereSame;
+    const double gap = clearance(f, kClearanceFraction * d, where);
+    const double gapSame = clearance(f, kClearanceFraction * d, whereSame, true);
+    if (std::getenv("KNITSIM_JACQUARD_CLEARANCE"))
+      std::printf("%s: clearance %.3f d between courses (%s), %.3f d within one (%s)\n", what.c_str(),
+                  gap / d, where.c_str(), gapSame / d, whereSame.c_str());
+    EXPECT_GE(gap, kClearanceFraction * d) << what << ", W " << f.loop().loopWidth << ", H "
+                                           << f.loop().loopHeight << ", C " << f.loop().courseSpacing
+                                           << ": " << where;
+    EXPECT_GE(gapSame, kClearanceFraction * d) << what << ", W " << f.loop().loopWidth << ", H "
+                                               << f.loop().loopHeight << ", C " << f.loop().courseSpacing
+                                               << ": " << whereSame;
+  }
+}
+
+}  // namespace
+}  // namespace knitsim
