@@ -56,8 +56,12 @@ class TempDir : public test::TempDir {
   TempDir() : test::TempDir("knitsim_jacquard") {}
 };
 
-enum class Backing { Birdseye, Ladder };
-const char* name(Backing b) { return b == Backing::Birdseye ? "birdseye" : "ladder"; }
+// Alternate: each pass knits every other back needle, the next pass the others (with three
+// colours a back needle is knitted twice in one round of the passes).
+enum class Backing { Birdseye, Ladder, Alternate };
+const char* name(Backing b) {
+  return b == Backing::Birdseye ? "birdseye" : b == Backing::Ladder ? "ladder" : "alternate";
+}
 
 // chart[i][j]: the colour (0 .. colours-1) of front needle j + 1 in body course i.
 using ColourChart = std::vector<std::vector<int>>;
@@ -75,6 +79,7 @@ ColourChart randomChart(std::mt19937& rng, int colours, int needles, int courses
 bool knitsBack(Backing backing, int colours, int i, int k, int j) {
   // Birdseye: the colours take the back needles in turn along the bed, shifting every course;
   // ladder (striped): one colour's pass knits every back needle, a different colour each course.
+  if (backing == Backing::Alternate) return (j + i * colours + k) % 2 == 0;
   return backing == Backing::Birdseye ? (j + i + k) % colours == 0 : k == i % colours;
 }
 
@@ -82,13 +87,13 @@ bool knitsBack(Backing backing, int colours, int i, int k, int j) {
 // one pass per colour (carriers 3, 4, ... brought in in order), all in the course's direction,
 // each knitting its colour's front needles and its share of the back needles (f before b going
 // right, b before f going left: bed-position order at racking 0.25); a carrier with nothing to
-// knit misses across. `doubleBack` makes the last colour's pass of that course also knit back
-// needle 1 (a needle knitted twice in one course).
-std::string jacquardProgram(const ColourChart& chart, int colours, Backing backing, int doubleBack = -1) {
+// knit misses across. `singleBed` knits the front bed only (a single-bed float jacquard, fair
+// isle).
+std::string jacquardProgram(const ColourChart& chart, int colours, Backing backing, bool singleBed = false) {
   const int needles = static_cast<int>(chart.front().size());
   std::ostringstream k;
   k << ";!knitout-2\n;;Carriers: 1 2 3 4 5 6 7 8 9 10\n;;Gauge: 15\ninhook 3\nrack 0.25\n";
-  for (int j = 1; j <= needles; ++j) k << "knit + f" << j << " 3\nknit + b" << j << " 3\n";
+  for (int j = 1; j <= needles; ++j) k << "knit + f" << j << " 3\n" << (singleBed ? "" : "knit + b") << (singleBed ? "" : std::to_string(j) + " 3\n");
   k << "releasehook 3\n";
   for (int i = 0; i < static_cast<int>(chart.size()); ++i) {
     const char dir = i % 2 == 0 ? '-' : '+';
@@ -99,7 +104,7 @@ std::string jacquardProgram(const ColourChart& chart, int colours, Backing backi
       for (int n = 0; n < needles; ++n) {
         const int j = dir == '+' ? n + 1 : needles - n;
         const bool front = chart[static_cast<size_t>(i)][static_cast<size_t>(j - 1)] == c;
-        const bool back = knitsBack(backing, colours, i, c, j) || (i == doubleBack && c == colours - 1 && j == 1);
+        const bool back = !singleBed && knitsBack(backing, colours, i, c, j);
         const auto f = [&] {
           if (front) pass << "knit " << dir << " f" << j << " " << carrier << "\n", ++made;
         };
@@ -353,6 +358,113 @@ TEST(KnitoutJacquard, CarriersKnitTheirCellsOnTheirLayersInTheirColours) {
     EXPECT_GE(gapSame, kClearanceFraction * d) << what << ", W " << f.loop().loopWidth << ", H "
                                                << f.loop().loopHeight << ", C " << f.loop().courseSpacing
                                                << ": " << whereSame;
+  }
+}
+
+// The two programs written for the docs (tests/data/knitout/README.md): docs/examples/diamond.txt
+// tiled over 16 needles × 16 courses, its colours on the face, the backing's on the back.
+TEST(KnitoutJacquard, DocumentedProgramsShowTheDiamond) {
+  std::vector<std::string> rows;
+  std::ifstream in(fs::path(KNITSIM_SOURCE_DIR) / "docs" / "examples" / "diamond.txt");
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != '#') rows.push_back(line);
+  ASSERT_EQ(rows.size(), 8u);
+  for (const Backing backing : {Backing::Birdseye, Backing::Ladder}) {
+    const std::string file = std::string("jacquard-") + name(backing) + ".k";
+    const Fabric f = knitoutFabric(kData / file);
+    ASSERT_TRUE(f.isTwoLayer()) << file;
+    ASSERT_TRUE(f.spec().twoLayer->jacquard) << file;
+    EXPECT_EQ(f.courses(), 16) << file;
+    EXPECT_EQ(f.wales(), 32) << file;
+    for (int i = 0; i < f.courses(); ++i)
+      for (int j = 0; j < 16; ++j) {
+        // The chart's last line is course 0.
+        const int colour = rows[static_cast<size_t>(7 - i % 8)][static_cast<size_t>(j % 8)] - '0';
+        EXPECT_EQ(f.stitch(i, 2 * j).yarn, colour) << file << ": course " << i << " needle " << j + 1;
+        EXPECT_EQ(f.stitch(i, 2 * j + 1).type, StitchType::Purl) << file;
+        const int back = f.stitch(i, 2 * j + 1).yarn;
+        EXPECT_EQ(back, backing == Backing::Birdseye ? (j + 1 + i) % 2 : i % 2) << file << ": course " << i;
+      }
+  }
+}
+
+// Several carriers a course on the front bed only (fair isle) stay one layer: floats behind.
+TEST(KnitoutJacquard, SingleBedColourworkStaysOneLayer) {
+  std::mt19937 rng(testSeed(73));
+  TempDir dir;
+  const ColourChart chart = randomChart(rng, 2, 6, 4);
+  const fs::path program = writeProgram(dir, "fairisle.k", jacquardProgram(chart, 2, Backing::Birdseye, true));
+  const Fabric f = knitoutFabric(program);
+  EXPECT_FALSE(f.isTwoLayer());
+  EXPECT_TRUE(f.pattern().isColorwork());
+  for (int i = 0; i < f.courses(); ++i)
+    for (int j = 0; j < f.wales(); ++j) {
+      EXPECT_EQ(f.stitch(i, j).yarn, chart[static_cast<size_t>(i)][static_cast<size_t>(j)]) << "course " << i;
+    }
+}
+
+// Three colours on alternate back needles each pass knit a back needle twice in one round of the
+// passes: the machine puts the second pass in the next course, so a course of the body leaves
+// needles unknitted. Refused, naming the line where that course starts.
+TEST(KnitoutJacquard, CoursesThatDoNotKnitEveryNeedleAreRefusedWithTheirLine) {
+  std::mt19937 rng(testSeed(79));
+  for (int trial = 0; trial < 3; ++trial) {
+    const int needles = std::uniform_int_distribution<int>(4, 7)(rng);
+    const ColourChart chart = randomChart(rng, 3, needles, 3);
+    const std::string text = jacquardProgram(chart, 3, Backing::Alternate);
+    std::istringstream in(text);
+    const knitout::StitchGraph graph = knitout::readKnitout(in, "alternate.k");
+    try {
+      (void)knitout::twoLayerBody(graph, "alternate.k");
+      ADD_FAILURE() << needles << " needles: a body of split courses was laid out";
+    } catch (const ChartError& e) {
+      const std::string message = e.what();
+      ASSERT_EQ(message.rfind("alternate.k:", 0), 0u) << message;
+      const long line = std::stol(message.substr(12));
+      // The line is a knit of a loop in the course the message names, and the needle it names
+      // has no loop of that course.
+      const auto named = std::find_if(graph.loops().begin(), graph.loops().end(),
+                                      [&](const knitout::Loop& l) { return l.line == line; });
+      ASSERT_NE(named, graph.loops().end()) << message;
+      EXPECT_NE(message.find("course " + std::to_string(named->course) + " does not knit "), std::string::npos)
+          << message;
+      const size_t at = message.find("does not knit ") + 14;
+      const char bed = message[at];
+      const long index = std::stol(message.substr(at + 1));
+      for (const knitout::Loop& l : graph.loops()) {
+        const bool same = l.needle.index == index && (l.needle.bed == knitout::Bed::Back) == (bed == 'b');
+        EXPECT_FALSE(same && l.course == named->course) << message << ": line " << l.line;
+      }
+    }
+  }
+}
+
+TEST(KnitoutJacquard, CommandsDrawAJacquardAndRefuseWhatTheyCannot) {
+  TempDir dir;
+  const std::string exe = KNITSIM_EXE;
+  const std::string program = (kData / "jacquard-birdseye.k").string();
+  const fs::path glb = dir.path() / "j.glb";
+  auto r = test::runCommand(exe + " export '" + glb.string() + "' --knitout '" + program +
+                            "' -m 4 --samples-per-loop 8 --sides 6 --colors '#f2ead8,#1f3a73'");
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(fs::exists(glb));
+  r = test::runCommand(exe + " analyze --json --knitout '" + program + "' -m 4");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const nlohmann::json a = nlohmann::json::parse(r.out);
+  EXPECT_EQ(a["structure"]["yarns"].size(), 2u) << a.dump(1).substr(0, 2000);
+  // Its yarns miss between the layers: no floats to warn about.
+  EXPECT_EQ(r.err.find("max_float"), std::string::npos) << r.err;
+  r = test::runCommand(exe + " chart '" + program + "'");
+  EXPECT_EQ(r.exitCode, 2);
+  const fs::path none = dir.path() / "none.glb";
+  const std::string diamond = (fs::path(KNITSIM_SOURCE_DIR) / "docs" / "examples" / "diamond.txt").string();
+  for (const auto& [args, field] : std::vector<std::pair<std::string, std::string>>{
+           {"--relax", "relax"}, {"--colorwork '" + diamond + "' --colors '#f2ead8,#1f3a73'", "colorwork"}, {"-n 7", "wales"}}) {
+    r = test::runCommand(exe + " export '" + none.string() + "' --knitout '" + program + "' " + args);
+    EXPECT_EQ(r.exitCode, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(field + ":"), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(none)) << args;
   }
 }
 

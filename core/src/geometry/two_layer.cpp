@@ -133,7 +133,7 @@ std::vector<CoursePath> jacquardPaths(const LayerCourse& course, size_t i, const
     const auto liftAt = [&](long k) {
       double above = 0.0;
       for (const int other : yarns)
-        if (other != yarn && !(cellAt(k).loop >= 0 && cellAt(k).yarn == other) && passRank(other) < passRank(yarn))
+        if (other != yarn && cellAt(k).yarn != other && passRank(other) < passRank(yarn))
           above += 1.0;
       return (kMissLift + kMissStep * above) * yarnDiameter;
     };
@@ -210,7 +210,7 @@ StitchChart twoLayerChart(const TwoLayerBody& body) {
   cells.reserve(idx(long{columns} * static_cast<long>(body.courses.size())));
   for (const LayerCourse& c : body.courses)
     for (const LayerLoop& l : c.loops)
-      cells.push_back(l.type == StitchType::Miss ? StitchType::Miss : shapeOf(l));
+      cells.push_back(shapeOf(l));
   return StitchChart(static_cast<int>(body.courses.size()), columns, std::move(cells));
 }
 
@@ -224,17 +224,13 @@ std::optional<ColorChart> twoLayerColorChart(const TwoLayerBody& body) {
   bool several = false;
   int first = -1;
   for (const LayerCourse& c : body.courses) {
-    int fill = -1;
-    for (const LayerLoop& l : c.loops)
-      if (l.loop >= 0 && fill < 0) fill = l.yarn;
     for (const LayerLoop& l : c.loops) {
-      if (l.loop >= 0) fill = l.yarn;
-      if (fill > 9)
-        throw ChartError(body.source + ": the body is knitted by " + std::to_string(fill + 1) +
+      if (l.yarn > 9)
+        throw ChartError(body.source + ": the body is knitted by " + std::to_string(l.yarn + 1) +
                          " or more carriers; a colour chart indexes at most 10 colours");
-      if (first < 0) first = fill;
-      several = several || fill != first;
-      chart.cells.push_back(static_cast<std::uint8_t>(std::max(0, fill)));
+      if (first < 0) first = l.yarn;
+      several = several || l.yarn != first;
+      chart.cells.push_back(static_cast<std::uint8_t>(std::max(0, l.yarn)));
     }
   }
   if (!several) return std::nullopt;

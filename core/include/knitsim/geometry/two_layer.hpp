@@ -34,16 +34,13 @@ namespace knitsim {
 
 //! One loop of a two-layer fabric, in the order its course's yarn makes it.
 struct LayerLoop {
-  int loop = 0;            //!< the stitch graph's loop id; -1 for a jacquard cell no loop was made in
-  //! The yarn that makes it: its carrier's place in the order the program brings carriers in
-  //! (-1 for a cell without a loop).
+  int loop = 0;            //!< the stitch graph's loop id (-1 only while a jacquard is laid out)
+  //! The yarn that makes it: its carrier's place in the order the program brings carriers in.
   int yarn = 0;
   bool back = false;       //!< made on the back bed
   int column = 0;          //!< needle index minus the body's lowest needle index
   int direction = 1;       //!< +1 made left to right (increasing needles), -1 right to left
-  //! Knit (a knit or split) or Tuck; Miss for a jacquard cell no loop was made in (the needle
-  //! holds its loop)
-  StitchType type = StitchType::Knit;
+  StitchType type = StitchType::Knit;  //!< Knit (a knit or split) or Tuck
   int held = 0;            //!< courses its needle holds it before the loop pulled through it
   //! Where the loop sits across its column: 0 the whole column; 1 or 2 the first or second half
   //! (in its direction) when the course makes loops on both beds of one needle index (full rib):
@@ -85,8 +82,8 @@ struct TwoLayerBody {
 //! read it.
 [[nodiscard]] StitchChart twoLayerChart(const TwoLayerBody& body);
 
-//! For a jacquard of several yarns, which yarn each cell shows (a cell without a loop the yarn of
-//! the cell before it): the colour chart of Fabric::stitch. Empty otherwise.
+//! For a jacquard of several yarns, which yarn each cell shows: the colour chart of
+//! Fabric::stitch. Empty otherwise.
 [[nodiscard]] std::optional<ColorChart> twoLayerColorChart(const TwoLayerBody& body);
 
 //! How far each layer's sinker plane lies from z = 0 (zs above), for yarns of diameter d: for a

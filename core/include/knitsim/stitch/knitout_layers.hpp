@@ -17,9 +17,9 @@ namespace knitsim::knitout {
 //! pulled through it (1 in interlock, where a needle knits every other course). A body with a
 //! course of several passes (a double-bed jacquard: one carrier a pass) is laid out by needle:
 //! every course has a cell for each needle and bed the body knits on (TwoLayerBody::jacquard).
-//! Throws ChartError "SOURCE:LINE: ..." for a body it cannot lay out: no courses, a needle
-//! knitted twice in one course of a jacquard, or courses with different numbers of loops
-//! (shaping).
+//! Throws ChartError "SOURCE:LINE: ..." for a body it cannot lay out: no courses, a course of a
+//! jacquard that does not knit every needle of the body once, or courses with different numbers
+//! of loops (shaping).
 [[nodiscard]] TwoLayerBody twoLayerBody(const StitchGraph& graph, const std::string& source);
 
 }  // namespace knitsim::knitout

@@ -41,7 +41,7 @@ int yarnOf(const StitchGraph& g, const Loop& l) {
 
 // A jacquard's courses, laid out by needle: one cell per needle index and bed the body knits on,
 // in needle order, front before back; the course's passes each fill the cells of their loops, and
-// a cell no pass of the course knits is a miss (its needle holds its loop).
+// every cell must be filled once.
 void jacquardCourses(const StitchGraph& graph, const std::string& source,
                      const std::vector<std::vector<const Pass*>>& byCourse, TwoLayerBody& body,
                      std::vector<int>& rowOf, std::int64_t& lowest) {
@@ -97,6 +97,20 @@ void jacquardCourses(const StitchGraph& graph, const std::string& source,
         rowOf[at(id)] = row;
       }
     }
+    // A needle the course does not knit holds its loop through it: the colours of one course did
+    // not take turns (a pass knitted through a loop of its own course goes to the next course,
+    // as when three colours take alternate back needles each pass), and the layout would not be
+    // the fabric's.
+    for (const LayerLoop& ll : course.loops)
+      if (ll.loop < 0) {
+        const std::string needle = (ll.back ? "b" : "f") + std::to_string(lowest + ll.column);
+        throw ChartError(source + ":" + std::to_string(course.line) + ": course " +
+                         std::to_string(loops[at(passes.front()->loops.front())].course) +
+                         " does not knit " + needle +
+                         ": a jacquard is drawn when each course knits every needle of the body once, "
+                         "its colours taking turns (a needle knitted twice in one round of the "
+                         "colours' passes splits the courses)");
+      }
     body.courses.push_back(std::move(course));
   }
   body.columns = static_cast<int>(highest - lowest + 1);
