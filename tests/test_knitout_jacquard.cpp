@@ -84,7 +84,7 @@ bool knitsBack(Backing backing, int colours, int i, int k, int j) {
 }
 
 // A knit cast-on of the first carrier on both beds at racking 0.25, then each course of `chart`:
-// one pass per colour (carriers 3, 4, ... brought in in order), all in the course's direction,
+// one pass per colour (carriers 6, 3, 8 brought in in that order), all in the course's direction,
 // each knitting its colour's front needles and its share of the back needles (f before b going
 // right, b before f going left: bed-position order at racking 0.25); a carrier with nothing to
 // knit misses across. `singleBed` knits the front bed only (a single-bed float jacquard, fair
@@ -92,13 +92,19 @@ bool knitsBack(Backing backing, int colours, int i, int k, int j) {
 std::string jacquardProgram(const ColourChart& chart, int colours, Backing backing, bool singleBed = false) {
   const int needles = static_cast<int>(chart.front().size());
   std::ostringstream k;
-  k << ";!knitout-2\n;;Carriers: 1 2 3 4 5 6 7 8 9 10\n;;Gauge: 15\ninhook 3\nrack 0.25\n";
-  for (int j = 1; j <= needles; ++j) k << "knit + f" << j << " 3\n" << (singleBed ? "" : "knit + b") << (singleBed ? "" : std::to_string(j) + " 3\n");
-  k << "releasehook 3\n";
+  // Carriers not in numeric order: the colours follow the order they come in.
+  const int carriers[] = {6, 3, 8};
+  const std::string first = std::to_string(carriers[0]);
+  k << ";!knitout-2\n;;Carriers: 1 2 3 4 5 6 7 8 9 10\n;;Gauge: 15\ninhook " << first << "\nrack 0.25\n";
+  for (int j = 1; j <= needles; ++j) {
+    k << "knit + f" << j << " " << first << "\n";
+    if (!singleBed) k << "knit + b" << j << " " << first << "\n";
+  }
+  k << "releasehook " << first << "\n";
   for (int i = 0; i < static_cast<int>(chart.size()); ++i) {
     const char dir = i % 2 == 0 ? '-' : '+';
     for (int c = 0; c < colours; ++c) {
-      const int carrier = 3 + c;
+      const int carrier = carriers[c];
       std::ostringstream pass;
       int made = 0;
       for (int n = 0; n < needles; ++n) {
@@ -120,7 +126,7 @@ std::string jacquardProgram(const ColourChart& chart, int colours, Backing backi
       if (i == 0 && c > 0) k << "releasehook " << carrier << "\n";
     }
   }
-  for (int c = 0; c < colours; ++c) k << "outhook " << 3 + c << "\n";
+  for (int c = 0; c < colours; ++c) k << "outhook " << carriers[c] << "\n";
   return k.str();
 }
 
