@@ -391,6 +391,21 @@ TEST(KnitoutJacquard, DocumentedProgramsShowTheDiamond) {
         const int back = f.stitch(i, 2 * j + 1).yarn;
         EXPECT_EQ(back, backing == Backing::Birdseye ? (j + 1 + i) % 2 : i % 2) << file << ": course " << i;
       }
+    // Clearance over a window of courses, at the docs' stitch length.
+    FabricSpec few;
+    few.courses = kOptimizedBuild ? 6 : 3;
+    few.explicitKeys.insert("courses");
+    setSpecField(few, "stitch_length", "2.8");
+    const Fabric window = knitoutFabric(kData / file, few);
+    const double d = window.loop().yarnDiameter;
+    std::string where, whereSame;
+    const double gap = clearance(window, kClearanceFraction * d, where);
+    const double gapSame = clearance(window, kClearanceFraction * d, whereSame, true);
+    if (std::getenv("KNITSIM_JACQUARD_CLEARANCE"))
+      std::printf("%s: clearance %.3f d between courses (%s), %.3f d within one (%s)\n", file.c_str(), gap / d,
+                  where.c_str(), gapSame / d, whereSame.c_str());
+    EXPECT_GE(gap, kClearanceFraction * d) << file << ": " << where;
+    EXPECT_GE(gapSame, kClearanceFraction * d) << file << ": " << whereSame;
   }
 }
 
