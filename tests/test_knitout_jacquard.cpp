@@ -30,6 +30,7 @@
 #include "knitsim/machine/machine_settings.hpp"
 #include "knitsim/spec/spec.hpp"
 #include "knitsim/stitch/knitout.hpp"
+#include "knitsim/stitch/knitout_chart.hpp"
 #include "knitsim/stitch/knitout_layers.hpp"
 #include "crossings_check.hpp"
 #include "process.hpp"
@@ -479,6 +480,17 @@ TEST(KnitoutJacquard, CommandsDrawAJacquardAndRefuseWhatTheyCannot) {
   EXPECT_EQ(r.exitCode, 2);
   const fs::path none = dir.path() / "none.glb";
   const std::string diamond = (fs::path(KNITSIM_SOURCE_DIR) / "docs" / "examples" / "diamond.txt").string();
+  // The writer's jacquard reads back as one; --jacquard needs a colour chart.
+  const fs::path written = dir.path() / "written.k";
+  r = test::runCommand(exe + " knitout '" + written.string() + "' --colorwork '" + diamond +
+                       "' --jacquard ladder -m 4 -n 8");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  r = test::runCommand(exe + " analyze --json --knitout '" + written.string() + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["structure"]["yarns"].size(), 2u);
+  r = test::runCommand(exe + " knitout '" + (dir.path() / "no.k").string() + "' --jacquard birdseye");
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "no.k"));
   for (const auto& [args, field] : std::vector<std::pair<std::string, std::string>>{
            {"--relax", "relax"}, {"--colorwork '" + diamond + "' --colors '#f2ead8,#1f3a73'", "colorwork"}, {"-n 7", "wales"}}) {
     r = test::runCommand(exe + " export '" + none.string() + "' --knitout '" + program + "' " + args);
@@ -486,6 +498,80 @@ TEST(KnitoutJacquard, CommandsDrawAJacquardAndRefuseWhatTheyCannot) {
     EXPECT_NE(r.err.find(field + ":"), std::string::npos) << args << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(fs::exists(none)) << args;
+  }
+}
+
+// The writer's double-bed jacquard (`knitsim knitout --colorwork FILE --jacquard birdseye|ladder`):
+// seeded random colour charts tiled over the fabric read back as a jacquard of that chart, every
+// front needle in its colour's carrier, the back needles in the backing's.
+TEST(KnitoutJacquard, WrittenJacquardsReadBackAsTheirColourChart) {
+  std::mt19937 rng(testSeed(83));
+  for (int trial = 0; trial < (kOptimizedBuild ? 12 : 4); ++trial) {
+    const int colours = 2 + trial % 2;
+    const knitout::Jacquard backing = trial % 4 < 2 ? knitout::Jacquard::Birdseye : knitout::Jacquard::Ladder;
+    ColorChart chart;
+    chart.rows = std::uniform_int_distribution<int>(1, 4)(rng);
+    chart.columns = std::uniform_int_distribution<int>(1, 5)(rng);
+    for (int c = 0; c < chart.rows * chart.columns; ++c)
+      chart.cells.push_back(static_cast<std::uint8_t>(std::uniform_int_distribution<int>(0, colours - 1)(rng)));
+    knitout::WriterOptions options;
+    options.courses = std::uniform_int_distribution<int>(3, 6)(rng);
+    options.wales = std::uniform_int_distribution<int>(3, 8)(rng);
+    options.colorwork = &chart;
+    options.carriers = knitout::writerCarriers("3", colours);
+    options.jacquard = backing;
+    options.bindOff = trial % 3 != 2;
+    options.hook = trial % 5 != 4;
+    std::ostringstream what;
+    what << colours << " colours, " << (backing == knitout::Jacquard::Birdseye ? "birdseye" : "ladder") << ", "
+         << options.courses << " x " << options.wales << (options.bindOff ? "" : ", drop-off")
+         << (options.hook ? "" : ", no hook") << ", colour chart " << chart.rows << " x " << chart.columns << ":";
+    for (const std::uint8_t c : chart.cells) what << int{c};
+    std::ostringstream program;
+    knitout::writeKnitout(program, builtinPattern("jersey"), options);
+    std::istringstream in(program.str());
+    const knitout::StitchGraph graph = knitout::readKnitout(in, "written.k");
+    const TwoLayerBody body = knitout::twoLayerBody(graph, "written.k");
+    ASSERT_TRUE(body.jacquard) << what.str();
+    ASSERT_EQ(static_cast<int>(body.courses.size()), options.courses) << what.str();
+    ASSERT_EQ(body.cellsPerCourse(), 2 * options.wales) << what.str();
+    // The colour of each yarn: its carrier's place among the writer's carriers.
+    std::vector<int> colourOf;
+    for (const int c : graph.yarnOrder()) {
+      const auto it = std::find(options.carriers.begin(), options.carriers.end(), graph.carrierName(c));
+      ASSERT_NE(it, options.carriers.end()) << what.str();
+      colourOf.push_back(static_cast<int>(it - options.carriers.begin()));
+    }
+    for (int i = 0; i < options.courses; ++i)
+      for (int j = 0; j < options.wales; ++j) {
+        const LayerLoop& front = body.courses[static_cast<size_t>(i)].loops[static_cast<size_t>(2 * j)];
+        const LayerLoop& back = body.courses[static_cast<size_t>(i)].loops[static_cast<size_t>(2 * j + 1)];
+        ASSERT_FALSE(front.back) << what.str();
+        ASSERT_TRUE(back.back) << what.str();
+        EXPECT_EQ(colourOf[static_cast<size_t>(front.yarn)], chart.at(i, j)) << what.str() << ": course " << i << " needle " << j + 1;
+        const int k = colourOf[static_cast<size_t>(back.yarn)];
+        EXPECT_EQ(backing == knitout::Jacquard::Birdseye ? (j + 1 + i + k) % colours == 0 : k == i % colours, true)
+            << what.str() << ": course " << i << " back needle " << j + 1 << " knitted by colour " << k;
+      }
+  }
+  // Refused: no colour chart, or a face that is not all K.
+  knitout::WriterOptions bare;
+  bare.jacquard = knitout::Jacquard::Birdseye;
+  std::ostringstream sink;
+  try {
+    knitout::writeKnitout(sink, builtinPattern("jersey"), bare);
+    ADD_FAILURE() << "a jacquard without a colour chart was written";
+  } catch (const InvalidParameterError& e) {
+    EXPECT_EQ(e.field(), "jacquard") << e.what();
+  }
+  ColorChart two{1, 2, {0, 1}, {}, "two"};
+  bare.colorwork = &two;
+  bare.carriers = knitout::writerCarriers("3", 2);
+  try {
+    knitout::writeKnitout(sink, builtinPattern("rib-1x1"), bare);
+    ADD_FAILURE() << "a jacquard of purls was written";
+  } catch (const InvalidParameterError& e) {
+    EXPECT_EQ(e.field(), "jacquard") << e.what();
   }
 }
 

@@ -164,6 +164,7 @@ struct KnitoutState {
   bool noHook = false;
   std::string carrier = "3";
   double gauge = 15;
+  std::string jacquard;
 };
 
 }  // namespace
@@ -236,9 +237,15 @@ void addKnitoutCommands(CLI::App& app, Action& action) {
     auto* chart = cmd.add_option("--chart", state->chartPath, "chart file (K P T M rows)")
                       ->option_text("FILE");
     pattern->excludes(chart);
-    cmd.add_option("--colorwork", state->colorworkPath,
-                   "colour chart (.txt digits or .png): one carrier per colour, from --carrier on")
-        ->option_text("FILE");
+    auto* colorwork = cmd.add_option("--colorwork", state->colorworkPath,
+                                     "colour chart (.txt digits or .png): one carrier per colour, "
+                                     "from --carrier on")
+                          ->option_text("FILE");
+    cmd.add_option("--jacquard", state->jacquard,
+                   "a double-bed jacquard of the colour chart, with this backing on the back bed")
+        ->check(CLI::IsMember({"birdseye", "ladder"}))
+        ->needs(colorwork)
+        ->option_text("birdseye|ladder");
     cmd.add_option("-m,--courses", state->courses, "courses of the body")->capture_default_str();
     cmd.add_option("-n,--wales", state->wales, "wales (needles f1..fn)")->capture_default_str();
     cmd.add_flag("--drop-off", state->dropOff, "drop the loops off instead of binding off");
@@ -253,7 +260,8 @@ void addKnitoutCommands(CLI::App& app, Action& action) {
         const std::string text =
             knitoutProgramText(state->pattern, state->chartPath, state->colorworkPath,
                                state->courses, state->wales,
-                               !state->dropOff, !state->noHook, state->carrier, state->gauge);
+                               !state->dropOff, !state->noHook, state->carrier, state->gauge,
+                               state->jacquard);
         writeOutput(state->output, [&](std::ostream& out) { out << text; });
       };
     });

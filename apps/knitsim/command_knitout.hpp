@@ -16,10 +16,12 @@ void addKnitoutCommands(CLI::App& app, Action& action);
 [[nodiscard]] std::string chartCommandText(const knitout::StitchGraph& graph, const std::string& source,
                                            bool bodyOnly);
 //! The program `knitsim knitout` writes; the pattern (default jersey) or the chart file, and a
-//! colour chart file (.txt digits or .png) for one carrier per colour, from `carrier` on.
+//! colour chart file (.txt digits or .png) for one carrier per colour, from `carrier` on;
+//! `jacquard` "birdseye" or "ladder" for a double-bed jacquard with that backing ("" for none).
 [[nodiscard]] std::string knitoutProgramText(const std::string& pattern, const std::string& chartPath,
                                              const std::string& colorworkPath, int courses,
                                              int wales, bool bindOff, bool hook,
-                                             const std::string& carrier, double gauge);
+                                             const std::string& carrier, double gauge,
+                                             const std::string& jacquard = "");
 
 }  // namespace knitsim::cli

@@ -29,7 +29,8 @@ std::string chartCommandText(const knitout::StitchGraph& graph, const std::strin
 
 std::string knitoutProgramText(const std::string& pattern, const std::string& chartPath,
                                const std::string& colorworkPath, int courses, int wales,
-                               bool bindOff, bool hook, const std::string& carrier, double gauge) {
+                               bool bindOff, bool hook, const std::string& carrier, double gauge,
+                               const std::string& jacquard) {
   const StitchChart chart = !chartPath.empty()
                                 ? loadChartFile(chartPath)
                                 : builtinPattern(pattern.empty() ? "jersey" : pattern);
@@ -40,6 +41,8 @@ std::string knitoutProgramText(const std::string& pattern, const std::string& ch
   options.hook = hook;
   options.carrier = carrier;
   options.gauge = gauge;
+  if (jacquard == "birdseye") options.jacquard = knitout::Jacquard::Birdseye;
+  if (jacquard == "ladder") options.jacquard = knitout::Jacquard::Ladder;
   ColorChart colors;
   if (!colorworkPath.empty()) {
     colors = loadColorChart(colorworkPath);

@@ -58,6 +58,11 @@ struct KnitoutChart {
 [[nodiscard]] std::optional<ColorChart> knitoutColorChart(const StitchGraph& graph,
                                                           const std::string& source);
 
+//! A colourwork's backing on the back bed: none (a single-bed float jacquard), birdseye (the
+//! colours take the back needles in turn, shifting each course) or ladder (one colour's pass knits
+//! every back needle, the colours in turn course by course).
+enum class Jacquard { None, Birdseye, Ladder };
+
 //! How knitsim writes a program.
 struct WriterOptions {
   int courses = 20;               //!< m: courses of the chart's body
@@ -70,6 +75,8 @@ struct WriterOptions {
   bool bindOff = true;            //!< chain bind-off; false: drop the loops off (drop-off)
   bool hook = true;               //!< inhook/releasehook/outhook; false: in/out (no inserting hook)
   double gauge = 15;              //!< ;;Gauge:
+  //! With a colour chart: a double-bed jacquard with this backing (the chart all K).
+  Jacquard jacquard = Jacquard::None;
 };
 
 //! `colors` consecutive carriers from `first` ("3", 2 colours: {"3", "4"}) of the ten the
@@ -83,8 +90,11 @@ struct WriterOptions {
 //! With a colour chart, each course has one pass per colour that knits in it (first appearance
 //! from wale 0), in which that colour's carrier knits its needles and floats past the others;
 //! carriers come in (inhook) at their first pass and go out before the last one binds off.
-//! Throws InvalidParameterError for sizes out of range, a course with no stitch, or a colour
-//! without a carrier.
+//! With `jacquard`, a double-bed jacquard instead: at racking 0.25 an alternating-tuck cast-on on
+//! both beds, then each course one pass per colour (colour order) that knits its colour's front
+//! needles and its share of the back needles, and every back loop onto the front before the end.
+//! Throws InvalidParameterError for sizes out of range, a course with no stitch, a colour without
+//! a carrier, or a jacquard without a colour chart or with a stitch other than K.
 void writeKnitout(std::ostream& out, const StitchChart& chart, const WriterOptions& options);
 
 }  // namespace knitsim::knitout

@@ -1,8 +1,10 @@
 // Programs that knit a chart on a V-bed machine: one carrier, or one carrier per colour of a
 // colourwork (single-bed float jacquard: in each course every colour knits its own needles in a
-// pass of its own, and floats past the others).
+// pass of its own, and floats past the others; or a double-bed jacquard, whose passes also knit a
+// backing on the back bed).
 
 #include <algorithm>
+#include <functional>
 #include <ostream>
 
 #include "knitsim/errors.hpp"
@@ -59,6 +61,111 @@ std::vector<std::string> writerCarriers(const std::string& first, int colors) {
   return names;
 }
 
+namespace {
+
+// The end of a program: the other yarns out, then a chain bind-off on the front bed by the last
+// yarn (every loop is on the front bed by now) or a drop-off.
+void finishProgram(std::ostream& out, Writer& w, std::vector<CarrierState>& carriers, CarrierState* last,
+                   const WriterOptions& options, long n) {
+  const char* outOp = options.hook ? "outhook " : "out ";
+  // The other yarns leave before the last one binds off.
+  for (CarrierState& c : carriers)
+    if (c.in && &c != last) out << outOp << c.name << '\n';
+
+  const std::string& carrier = last->name;
+  if (options.bindOff && n >= 2) {
+    // Chain bind-off from the carrier's side: move the end loop onto its neighbour (back needle
+    // b at front needle b + R) and knit the two together.
+    out << "; bind-off\n";
+    if (last->lastDirection == '+') {
+      for (long j = n; j >= 2; --j) {
+        w.xfer('f', j, 'b', j);
+        out << "rack -1\n";
+        w.xfer('b', j, 'f', j - 1);
+        out << "rack 0\n";
+        w.op("knit", '-', 'f', j - 1, carrier);
+      }
+      out << outOp << carrier << "\ndrop f1\n";
+    } else {
+      for (long j = 1; j <= n - 1; ++j) {
+        w.xfer('f', j, 'b', j);
+        out << "rack 1\n";
+        w.xfer('b', j, 'f', j + 1);
+        out << "rack 0\n";
+        w.op("knit", '+', 'f', j + 1, carrier);
+      }
+      out << outOp << carrier << "\ndrop f" << n << '\n';
+    }
+  } else {
+    // Drop-off: the loops leave the needles as they are (secure them by hand or with waste yarn).
+    out << "; drop-off\n" << outOp << carrier << '\n';
+    for (long j = 1; j <= n; ++j) out << "drop f" << j << '\n';
+  }
+}
+
+// A double-bed jacquard (options.jacquard): the face on the front bed, every front needle knitted
+// each course by the carrier of its colour; the back bed a backing knitted by the same passes. At
+// racking 0.25, so that the two beds' needles of one index interleave; an alternating-tuck cast-on
+// on both beds by colour 0's carrier.
+void writeJacquard(std::ostream& out, Writer& w, std::vector<CarrierState>& carriers,
+                   const std::function<int(int, long)>& colorAt, const WriterOptions& options) {
+  const int m = options.courses;
+  const long n = options.wales;
+  const int colours = static_cast<int>(carriers.size());
+  const char* inOp = options.hook ? "inhook " : "in ";
+  CarrierState* last = &carriers.front();
+  out << inOp << last->name << "\nrack 0.25\n";
+  last->in = true;
+  // Leftwards the back needle of an index comes first (it sits right of the front one).
+  for (long j = n; j >= 1; --j) {
+    if ((n - j) % 2 == 0) w.op("tuck", '-', 'b', j, last->name);
+    else w.op("tuck", '-', 'f', j, last->name);
+  }
+  for (long j = 1; j <= n; ++j) {
+    if ((n - j) % 2 == 0) w.op("tuck", '+', 'f', j, last->name);
+    else w.op("tuck", '+', 'b', j, last->name);
+  }
+  last->lastDirection = '+';
+  if (options.hook) out << "releasehook " << last->name << '\n';
+  for (int i = 0; i < m; ++i) {
+    out << "; course " << i << '\n';
+    for (int k = 0; k < colours; ++k) {
+      // Birdseye: the colours take the back needles in turn, shifting each course; ladder
+      // (striped): one colour knits every back needle, the next colour the next course.
+      const auto backs = [&](long j) {
+        return options.jacquard == Jacquard::Birdseye ? (j + i + k) % colours == 0 : k == i % colours;
+      };
+      bool any = false;
+      for (long j = 1; j <= n && !any; ++j) any = colorAt(i, j - 1) == k || backs(j);
+      if (!any) continue;  // nothing of this colour in the course: its carrier waits
+      CarrierState& c = carriers[static_cast<std::size_t>(k)];
+      const bool fresh = !c.in;
+      if (fresh) {
+        out << inOp << c.name << '\n';
+        c.in = true;
+        c.lastDirection = '+';
+      }
+      const char direction = c.lastDirection == '+' ? '-' : '+';
+      for (long s = 0; s < n; ++s) {
+        const long j = direction == '+' ? s + 1 : n - s;
+        const bool front = colorAt(i, j - 1) == k;
+        if (direction == '+' && front) w.op("knit", direction, 'f', j, c.name);
+        if (backs(j)) w.op("knit", direction, 'b', j, c.name);
+        if (direction == '-' && front) w.op("knit", direction, 'f', j, c.name);
+      }
+      c.lastDirection = direction;
+      if (fresh && options.hook) out << "releasehook " << c.name << '\n';
+      last = &c;
+    }
+  }
+  // Every back loop onto the front needle of its index for the bind-off (or the drop-off).
+  out << "rack 0\n";
+  for (long j = 1; j <= n; ++j) w.xfer('b', j, 'f', j);
+  finishProgram(out, w, carriers, last, options, n);
+}
+
+}  // namespace
+
 void writeKnitout(std::ostream& out, const StitchChart& chart, const WriterOptions& options) {
   if (chart.empty()) throw InvalidParameterError("pattern", "the chart is empty");
   if (options.courses < 1 || options.courses > kMaxWriterCourses)
@@ -100,6 +207,17 @@ void writeKnitout(std::ostream& out, const StitchChart& chart, const WriterOptio
       throw InvalidParameterError("pattern", "course " + std::to_string(i) +
                                                  " misses every needle: a course needs a stitch");
   }
+  if (options.jacquard != Jacquard::None) {
+    if (colors == nullptr)
+      throw InvalidParameterError("jacquard", "a double-bed jacquard needs a colour chart (--colorwork)");
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < n; ++j)
+        if (chart.at(i, j) != StitchType::Knit)
+          throw InvalidParameterError("jacquard", "course " + std::to_string(i) + ", wale " + std::to_string(j) +
+                                                      " is " + std::string(toString(chart.at(i, j))) +
+                                                      ": a double-bed jacquard's face is all knit stitches "
+                                                      "(use --pattern jersey)");
+  }
   std::vector<CarrierState> carriers(names.size());
   for (std::size_t k = 0; k < names.size(); ++k) carriers[k].name = names[k];
 
@@ -112,6 +230,10 @@ void writeKnitout(std::ostream& out, const StitchChart& chart, const WriterOptio
   out << "; knitsim: " << m << " courses x " << n << " wales on f1..f" << n
       << "; needle j is wale j-1\n";
 
+  if (options.jacquard != Jacquard::None) {
+    writeJacquard(out, w, carriers, colorAt, options);
+    return;
+  }
   // The colours each course knits, in the order their passes go: first appearance from wale 0.
   const auto courseColors = [&](int i) {
     std::vector<int> order;
@@ -122,7 +244,6 @@ void writeKnitout(std::ostream& out, const StitchChart& chart, const WriterOptio
     return order;
   };
   const char* inOp = options.hook ? "inhook " : "in ";
-  const char* outOp = options.hook ? "outhook " : "out ";
 
   // Alternating-tuck cast-on on the front bed, by the yarn of course 0's first pass: every other
   // needle leftwards, the rest rightwards.
@@ -177,39 +298,7 @@ void writeKnitout(std::ostream& out, const StitchChart& chart, const WriterOptio
   // Every loop back to the front bed for the bind-off.
   for (long j = 1; j <= n; ++j)
     if (bed[static_cast<std::size_t>(j)] == 'b') w.xfer('b', j, 'f', j);
-  // The other yarns leave before the last one binds off.
-  for (CarrierState& c : carriers)
-    if (c.in && &c != last) out << outOp << c.name << '\n';
-
-  const std::string& carrier = last->name;
-  if (options.bindOff && n >= 2) {
-    // Chain bind-off from the carrier's side: move the end loop onto its neighbour (back needle
-    // b at front needle b + R) and knit the two together.
-    out << "; bind-off\n";
-    if (last->lastDirection == '+') {
-      for (long j = n; j >= 2; --j) {
-        w.xfer('f', j, 'b', j);
-        out << "rack -1\n";
-        w.xfer('b', j, 'f', j - 1);
-        out << "rack 0\n";
-        w.op("knit", '-', 'f', j - 1, carrier);
-      }
-      out << outOp << carrier << "\ndrop f1\n";
-    } else {
-      for (long j = 1; j <= n - 1; ++j) {
-        w.xfer('f', j, 'b', j);
-        out << "rack 1\n";
-        w.xfer('b', j, 'f', j + 1);
-        out << "rack 0\n";
-        w.op("knit", '+', 'f', j + 1, carrier);
-      }
-      out << outOp << carrier << "\ndrop f" << n << '\n';
-    }
-  } else {
-    // Drop-off: the loops leave the needles as they are (secure them by hand or with waste yarn).
-    out << "; drop-off\n" << outOp << carrier << '\n';
-    for (long j = 1; j <= n; ++j) out << "drop f" << j << '\n';
-  }
+  finishProgram(out, w, carriers, last, options, n);
 }
 
 }  // namespace knitsim::knitout
