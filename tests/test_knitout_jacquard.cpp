@@ -276,6 +276,11 @@ TEST(KnitoutJacquard, CarriersKnitTheirCellsOnTheirLayersInTheirColours) {
       ASSERT_EQ(f.courseYarnCount(i), static_cast<int>(knitting.size())) << what << ": course " << i;
       for (int s = 0; s < f.courseYarnCount(i); ++s) {
         const int yarn = f.coursePath(i, s).color;
+        // One yarn from edge to edge of the course: its curve's period spans every needle.
+        EXPECT_LT((f.coursePath(i, s).curve.drift() - Vec3(needles * f.loop().loopWidth, 0.0, 0.0)).norm(), 1e-9)
+            << what << ": course " << i << " yarn " << yarn;
+        EXPECT_LT((f.coursePoint(i, 0.0, s) + f.coursePath(i, s).curve.drift() - f.coursePoint(i, f.wales(), s)).norm(), 1e-9)
+            << what << ": course " << i << " yarn " << yarn << " does not end where its next period starts";
         EXPECT_EQ(f.courseYarnIndex(i, s), static_cast<std::uint16_t>(yarn)) << what;
         EXPECT_EQ(f.courseYarn(i, s).color, parseHexColor("colors", kColours[static_cast<size_t>(yarn)])) << what;
       }
