@@ -170,8 +170,9 @@ std::vector<CoursePath> jacquardPaths(const LayerCourse& course, size_t i, const
       const double liftHere = liftAt(k);
       for (int q = 0; q < kCellDataPoints; ++q) {
         const double fx = static_cast<double>(q) / kCellDataPoints;
-        // From the nearer end of the run of misses (in cells): the yarn rises off the sinker line
-        // along its layer, then goes over to z = 0.
+        // From the nearer end of the run of misses (in cells): leaving its layer at the sinker
+        // point, the yarn goes over to z = 0 while it rises off the sinker line (the rise done in
+        // the first kMissRise of the turn).
         const double fromStart = static_cast<double>(start) + fx;
         const double fromEnd = static_cast<double>(length) - fromStart;
         const bool nearStart = fromStart <= fromEnd;
