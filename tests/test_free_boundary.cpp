@@ -70,6 +70,46 @@ TEST(FreeBoundary, GradientMatchesFiniteDifferences) {
   }
 }
 
+// The Newton solver's Hessian: H v against central differences of the analytic gradient along
+// random directions, off the start (rib with selvedge ropes, jersey with its holding yarns); the
+// projected one is positive semi-definite (vᵀ H v >= 0).
+TEST(FreeBoundary, HessianMatchesFiniteDifferencesOfTheGradient) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a repeat: the optimised build only";
+  const LoopParameters loop;
+  for (const auto& [name, holding] : {std::pair{"rib-1x1", false}, std::pair{"jersey", true}}) {
+    SCOPED_TRACE(name);
+    const StitchPattern pattern(builtinPattern(name));
+    mechanics::FreeFabricEnergy energy(pattern, loop, loop.yarnDiameter, repeatOf(name), 3, 4, 4,
+                                       1e-3, 0.04, 2, holding);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+    VectorXd x = energy.startVariables();
+    for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 5e-6 * jitter(rng);
+    const Eigen::SparseMatrix<double> h = energy.hessian(x);
+    const Eigen::SparseMatrix<double> hp = energy.hessian(x, true);
+    ASSERT_EQ(h.rows(), x.size());
+    for (int trial = 0; trial < 4; ++trial) {
+      VectorXd v(x.size());
+      for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = jitter(rng);
+      v.normalize();
+      const double step = 1e-6;
+      VectorXd gp, gm;
+      ASSERT_TRUE(std::isfinite(energy.evaluate(x + step * v, gp)));
+      ASSERT_TRUE(std::isfinite(energy.evaluate(x - step * v, gm)));
+      const VectorXd numeric = (gp - gm) / (2.0 * step), analytic = h * v;
+      EXPECT_LT((numeric - analytic).norm(), 1e-5 * (1.0 + analytic.norm()))
+          << "direction " << trial << ": |Hv| " << analytic.norm() << ", |FD| " << numeric.norm();
+      VectorXd u(x.size());
+      for (Eigen::Index i = 0; i < u.size(); ++i) u[i] = jitter(rng);
+      u.normalize();
+      const VectorXd hu = h * u;
+      EXPECT_NEAR(u.dot(analytic), v.dot(hu), 1e-9 * (1.0 + analytic.norm())) << "symmetry, " << trial;
+      const VectorXd hpv = hp * v;
+      EXPECT_GE(v.dot(hpv), -1e-9 * hpv.norm()) << "direction " << trial;
+    }
+  }
+}
+
 TEST(FreeBoundary, TiledStartIsTheRelaxedRepeat) {
   if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a repeat: the optimised build only";
   const LoopParameters loop;
@@ -174,9 +214,10 @@ TEST(FreeBoundary, EdgeLoopsHoldTheBindOffAndCastOnYarns) {
     const int m = 4, n = 6;
     const StitchPattern pattern(builtinPattern(name));
     mechanics::FreeFabricEnergy energy(pattern, loop, loop.yarnDiameter, repeatOf(name), m, n);
-    // A bind-off and a cast-on yarn, a selvedge turn between every two courses and the yarn's two
-    // tails turning into the cast-on and bind-off yarns.
-    EXPECT_EQ(energy.holdingYarnCount(), 2 + (m - 1) + 2) << name;
+    // A bind-off and a cast-on yarn, a selvedge turn between every two courses, the yarn's two
+    // tails turning into the cast-on and bind-off yarns and their far ends closed into their
+    // courses' ends.
+    EXPECT_EQ(energy.holdingYarnCount(), 2 + (m - 1) + 2 + 2) << name;
     // They start clear of the fabric: the energy is finite (no pair inside the contact floor) and
     // the smallest distance is a yarn diameter.
     VectorXd g;
@@ -191,7 +232,7 @@ TEST(FreeBoundary, EdgeLoopsHoldTheBindOffAndCastOnYarns) {
     options.throwOnFailure = false;
     const FreeRelaxation start =
         relaxFree(pattern, loop, loop.yarnDiameter, std::nullopt, m, n, options);
-    ASSERT_EQ(start.holdingYarns.size(), 2u + (m - 1) + 2);
+    ASSERT_EQ(start.holdingYarns.size(), 2u + (m - 1) + 2 + 2);
     const CoursePath& top = start.paths[m - 1][0];
     const CoursePath& bottom = start.paths[0][0];
     for (int j = 0; j < n; ++j) {
@@ -215,17 +256,17 @@ TEST(FreeBoundary, EdgeLoopsHoldTheBindOffAndCastOnYarns) {
   }
 }
 
-// Not the rest shape (relaxFree does not converge yet: docs/validation.md, "Free edges"), but the
-// way a held jersey starts to curl: 1 200 iterations of an 8 × 8 take its top and bottom courses
-// towards the face and bend its side edges towards the back, while it holds together (widened by
-// at most a quarter, a yarn diameter clear, every cell within 1 % of its length). Without the
-// cast-on, bind-off and turns it comes apart instead: twice as wide after 3 000 iterations.
+// The way a held jersey starts to curl, under LBFGS (FreeRelaxOptions::newton off): 1 200
+// iterations of an 8 × 8 take its top and bottom courses towards the face and bend its side
+// edges towards the back, while it holds together (widened by at most a quarter, a yarn diameter
+// clear, every cell within 1 % of its length).
 TEST(FreeBoundary, HeldJerseyStartsToCurlAsJerseyDoes) {
   if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes an 8 x 8 fabric: the optimised build only";
   const LoopParameters loop;
   const StitchPattern jersey(builtinPattern("jersey"));
   FreeRelaxOptions options;
   options.maxIterations = 1200;
+  options.newton = false;
   options.throwOnFailure = false;
   const FreeRelaxation start = [&] {
     FreeRelaxOptions none = options;
@@ -234,7 +275,7 @@ TEST(FreeBoundary, HeldJerseyStartsToCurlAsJerseyDoes) {
   }();
   const FreeRelaxation r = relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 8, 8, options);
   const std::string state =
-      "8 x 8 jersey, 1200 iterations, default loop: curl side " + std::to_string(r.curl.side) +
+      "8 x 8 jersey, 1200 LBFGS iterations, default loop: curl side " + std::to_string(r.curl.side) +
       " mm (curvature " + std::to_string(r.curl.sideCurvature) + "/mm), top " +
       std::to_string(r.curl.top) + ", bottom " + std::to_string(r.curl.bottom) + " mm, width " +
       std::to_string(r.width) + " of " + std::to_string(start.width) + " mm";
@@ -242,9 +283,41 @@ TEST(FreeBoundary, HeldJerseyStartsToCurlAsJerseyDoes) {
   EXPECT_GT(r.curl.bottom, 0.1) << state;
   EXPECT_LT(r.curl.sideCurvature, 0.0) << state;
   EXPECT_LT(r.width, 1.25 * start.width) << state;
-  EXPECT_GE(r.clearance, loop.yarnDiameter * (1.0 - options.clearanceMargin)) << state;
+  EXPECT_GE(r.clearance, loop.yarnDiameter * (1.0 - options.clearanceTolerance)) << state;
   EXPECT_LT(r.maxStretch, 0.01) << state;
   EXPECT_EQ(r.paths.size(), 8u);
+}
+
+// The rest shape of a small held jersey, by the Newton solver: a 4 × 4 converges (the stopping
+// rule met, so relaxFree does not throw) and its edges bend as jersey's do: the side wales'
+// profile towards the back (z'' < 0 at the sides), the top and bottom courses' towards the face.
+// It holds together: its bending energy stays above a fifth of the start's and its width within
+// half as much again (with the holding yarns' far ends tied by ropes, which let the edge loops
+// slide off them, it came apart: the bending energy fell to 3 % of the start's, 2.3 times as wide).
+TEST(FreeBoundary, HeldJerseyRelaxesToRestCurledAsJerseyIs) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a 4 x 4 fabric: the optimised build only";
+  const LoopParameters loop;
+  const StitchPattern jersey(builtinPattern("jersey"));
+  FreeRelaxOptions none;
+  none.maxIterations = 0;
+  none.throwOnFailure = false;
+  const FreeRelaxation start = relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 4, 4, none);
+  const FreeRelaxation r = relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 4, 4);
+  const std::string state =
+      "4 x 4 jersey, " + std::to_string(r.iterations) + " Newton iterations: RMS gradient " +
+      std::to_string(r.gradientRms) + " (tolerance " + std::to_string(r.gradientTolerance) +
+      "), curvature side " + std::to_string(r.curl.sideCurvature) + ", top " +
+      std::to_string(r.curl.topCurvature) + ", bottom " + std::to_string(r.curl.bottomCurvature) +
+      " /mm, width " + std::to_string(r.width) + " of " + std::to_string(start.width) +
+      " mm, bending " + std::to_string(r.bendingEnergy) + " of " + std::to_string(start.bendingEnergy);
+  EXPECT_TRUE(r.converged) << state;
+  EXPECT_LE(r.gradientRms, r.gradientTolerance) << state;
+  EXPECT_LT(r.maxStretch, FreeRelaxOptions{}.maxStretch) << state;
+  EXPECT_LT(r.curl.sideCurvature, 0.0) << state;
+  EXPECT_GT(r.curl.topCurvature, 0.0) << state;
+  EXPECT_GT(r.curl.bottomCurvature, 0.0) << state;
+  EXPECT_GT(r.bendingEnergy, 0.2 * start.bendingEnergy) << state;
+  EXPECT_LT(r.width, 1.5 * start.width) << state;
 }
 
 TEST(FreeBoundary, RefusesFabricsOutsideItsSizes) {

@@ -3,6 +3,7 @@
 #include <LBFGS.h>
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
 
 #include <algorithm>
 #include <array>
@@ -106,6 +107,7 @@ class FreeEnergy {
     int chain = -1;             // the continuous yarn it is part of (a course, its selvedge turns)
     int turnFrom = -1;          // a selvedge turn: from this course yarn's end (fromEnd) to
     bool fromEnd = true, toEnd = true;  // partner's end (toEnd); true: the yarn's end, false: start
+    bool closing = false;       // a turn from a holding yarn's far end into its course's end there
     std::vector<double> knots;  // knots[k + 3] = U(k), k = -3 .. spans + 3
   };
   struct Sample {
@@ -114,6 +116,10 @@ class FreeEnergy {
     std::array<double, 4> b0{}, b1{}, b2{};
     double weight = 0.0, u = 0.0, arc = 0.0;
     double speed = 0.0;  // |C'(u)| at the start
+    // A sample within the self-exclusion of a course end where three yarns meet (a course, its
+    // selvedge turn and a holding yarn's closing turn): that end's id and the arc to it.
+    int junction = -1;
+    double junctionArc = 0.0;
   };
   struct Tie {
     int a = 0, b = 0;  // variable indices of the two end control points' ... see endPoint
@@ -255,6 +261,8 @@ class FreeEnergy {
                 if ((P_[i] - P_[idx(j)]).squaredNorm() >= cut2) continue;
                 const Sample& sj = samples[idx(j)];
                 if (si.chain == sj.chain && std::abs(si.arc - sj.arc) < selfExclusion) continue;
+                if (si.junction >= 0 && si.junction == sj.junction && si.junctionArc + sj.junctionArc < 2.0 * selfExclusion)
+                  continue;
                 mine.push_back({static_cast<int>(i), j});
               }
             }
@@ -386,6 +394,158 @@ class FreeEnergy {
     return t.bending + t.contact + t.length + t.selvedge;
   }
 
+  // The per-sample part of E as a function of the sample's C'(u) = a and C''(u) = b: bending,
+  // speed and the length term's first-order part (dE/dℓ_c · w|a|, with dE/dℓ_c held), as
+  // evaluate has them; its gradient (∂/∂a, ∂/∂b) into fa, fb.
+  void sampleForce(const Sample& s, double dEdl, const V3& a, const V3& b, V3& fa, V3& fb) const {
+    const double aa = a.squaredNorm(), bb = b.squaredNorm(), ab = a.dot(b);
+    const double n5 = aa * aa * std::sqrt(aa), c2 = aa * bb - ab * ab, w = s.weight;
+    const double speed = std::sqrt(aa), ds = (speed - s.speed) / s.speed;
+    fa = w * ((2.0 * bb * a - 2.0 * ab * b) / n5 - 5.0 * c2 * a / (n5 * aa)) +
+         (dEdl * w + speedStiffness * w * ds / s.speed) * a / speed;
+    fb = w * (2.0 * aa * b - 2.0 * ab * a) / n5;
+  }
+
+  // The Hessian of E at x (both triangles) as triplets: the per-sample terms by central
+  // differences of their analytic (a, b) gradient, mapped onto the span's four control points;
+  // the length term's rank-one part per cell, the contact pairs, welds and ropes analytically.
+  // project: each term's block made positive semi-definite (its negative eigenvalues zeroed), so
+  // that their sum is and Newton's steps descend.
+  void hessian(const VecX& x, std::vector<Eigen::Triplet<double>>& out, bool project = false) {
+    out.clear();
+    positions(x);
+    const size_t n = samples.size();
+    const VecX ell = cellLengths();
+    VecX dEdl(ell.size());
+    for (Eigen::Index c = 0; c < ell.size(); ++c) {
+      const double gc = (ell[c] - targets[c]) / targets[c];
+      dEdl[c] = (multipliers[c] + penalty * gc) / targets[c];
+    }
+    const auto block = [&](int r, int c, const Eigen::Matrix3d& m) {
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          if (m(i, j) != 0.0) out.emplace_back(r + i, c + j, m(i, j));
+    };
+    // Per span: the 12 × 12 block of its samples' terms.
+    Eigen::Matrix<double, 12, 12> span = Eigen::Matrix<double, 12, 12>::Zero();
+    int spanBase = -1;
+    const auto flush = [&] {
+      if (spanBase < 0) return;
+      for (int i = 0; i < 12; ++i)
+        for (int j = 0; j < 12; ++j)
+          if (span(i, j) != 0.0) out.emplace_back(spanBase + i, spanBase + j, span(i, j));
+      span.setZero();
+    };
+    for (size_t i = 0; i < n; ++i) {
+      const Sample& s = samples[i];
+      if (s.base != spanBase) flush(), spanBase = s.base;
+      const V3 a = A_[i], b = B_[i];
+      Eigen::Matrix<double, 6, 6> h;
+      const double ha = 1e-6 * a.norm(), hb = 1e-6 * (a.norm() + b.norm());
+      for (int k = 0; k < 6; ++k) {
+        const double step = k < 3 ? ha : hb;
+        V3 ap = a, bp = b, am = a, bm = b;
+        (k < 3 ? ap[k] : bp[k - 3]) += step;
+        (k < 3 ? am[k] : bm[k - 3]) -= step;
+        V3 fap, fbp, fam, fbm;
+        sampleForce(s, dEdl[s.cell], ap, bp, fap, fbp);
+        sampleForce(s, dEdl[s.cell], am, bm, fam, fbm);
+        h.col(k).head<3>() = (fap - fam) / (2.0 * step);
+        h.col(k).tail<3>() = (fbp - fbm) / (2.0 * step);
+      }
+      h = (0.5 * (h + h.transpose())).eval();
+      if (project) {
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(h);
+        if (eig.eigenvalues().minCoeff() < 0.0)
+          h = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).asDiagonal() * eig.eigenvectors().transpose();
+      }
+      for (int k = 0; k < 4; ++k)
+        for (int l = 0; l < 4; ++l)
+          span.block<3, 3>(3 * k, 3 * l) +=
+              s.b1[idx(k)] * s.b1[idx(l)] * h.block<3, 3>(0, 0) + s.b1[idx(k)] * s.b2[idx(l)] * h.block<3, 3>(0, 3) +
+              s.b2[idx(k)] * s.b1[idx(l)] * h.block<3, 3>(3, 0) + s.b2[idx(k)] * s.b2[idx(l)] * h.block<3, 3>(3, 3);
+    }
+    flush();
+    // The length term's rank-one part: μ / L_c² ∇ℓ_c ∇ℓ_cᵀ (a cell's control points are a run).
+    {
+      std::vector<int> lo(idx(targets.size()), std::numeric_limits<int>::max()), hi(idx(targets.size()), -1);
+      for (const Sample& s : samples)
+        lo[idx(s.cell)] = std::min(lo[idx(s.cell)], s.base), hi[idx(s.cell)] = std::max(hi[idx(s.cell)], s.base + 12);
+      std::vector<VecX> grad(idx(targets.size()));
+      for (size_t c = 0; c < grad.size(); ++c)
+        if (hi[c] > lo[c]) grad[c] = VecX::Zero(hi[c] - lo[c]);
+      for (size_t i = 0; i < n; ++i) {
+        const Sample& s = samples[i];
+        const V3 t = s.weight * A_[i] / A_[i].norm();
+        for (int k = 0; k < 4; ++k) grad[idx(s.cell)].segment<3>(s.base - lo[idx(s.cell)] + 3 * k) += s.b1[idx(k)] * t;
+      }
+      for (size_t c = 0; c < grad.size(); ++c) {
+        if (grad[c].size() == 0) continue;
+        const double k = penalty / (targets[static_cast<Eigen::Index>(c)] * targets[static_cast<Eigen::Index>(c)]);
+        for (Eigen::Index i = 0; i < grad[c].size(); ++i)
+          for (Eigen::Index j = 0; j < grad[c].size(); ++j) {
+            const double v = k * grad[c][i] * grad[c][j];
+            if (v != 0.0) out.emplace_back(lo[c] + static_cast<int>(i), lo[c] + static_cast<int>(j), v);
+          }
+      }
+    }
+    // A function φ(r) of a distance between two weighted point sets: φ'' d̂d̂ᵀ + φ'/r (I - d̂d̂ᵀ).
+    const auto pairBlocks = [&](const V3& d, double d1, double d2, int ba, const std::array<double, 4>& wa, int bb,
+                                const std::array<double, 4>& wb) {
+      const double r = d.norm();
+      if (!(r > 0.0)) return;
+      const V3 u = d / r;
+      const double across = project ? std::max(0.0, d1 / r) : d1 / r;
+      const Eigen::Matrix3d m = (project ? std::max(0.0, d2) : d2) * u * u.transpose() +
+                                across * (Eigen::Matrix3d::Identity() - u * u.transpose());
+      for (int k = 0; k < 4; ++k)
+        for (int l = 0; l < 4; ++l) {
+          block(ba + 3 * k, ba + 3 * l, wa[idx(k)] * wa[idx(l)] * m);
+          block(bb + 3 * k, bb + 3 * l, wb[idx(k)] * wb[idx(l)] * m);
+          block(ba + 3 * k, bb + 3 * l, -wa[idx(k)] * wb[idx(l)] * m);
+          block(bb + 3 * l, ba + 3 * k, -wa[idx(k)] * wb[idx(l)] * m);
+        }
+    };
+    if (activation > 0.0) {
+      std::array<std::vector<std::array<int, 2>>, 2> found;
+      pairs(activation, found);
+      const double width = activation - floor;
+      for (const auto& half : found)
+        for (const auto& q : half) {
+          const V3 d = P_[idx(q[0])] - P_[idx(q[1])];
+          const double r = d.norm(), s = (r - floor) / width;
+          if (!(s > 0.0) || s >= 1.0) continue;
+          const double d1 = stiffness / width * (2.0 * (1.0 - s) * std::log(s) - (1.0 - s) * (1.0 - s) / s);
+          const double d2 = stiffness / (width * width) *
+                            (-2.0 * std::log(s) + 4.0 * (1.0 - s) / s + (1.0 - s) * (1.0 - s) / (s * s));
+          const Sample& si = samples[idx(q[0])];
+          const Sample& sj = samples[idx(q[1])];
+          pairBlocks(d, d1, d2, si.base, si.b0, sj.base, sj.b0);
+        }
+    }
+    for (const Tie& tie : ties) {
+      std::array<double, 4> wa{}, wb{};
+      int ba = 0, bb = 0;
+      const V3 pa = endPoint(x, tie.yarnA, tie.endA, &wa, &ba);
+      const V3 pb = endPoint(x, tie.yarnB, tie.endB, &wb, &bb);
+      const V3 d = pa - pb;
+      if (tie.weld) {
+        const double k = penalty / (selfExclusion * selfExclusion);
+        for (int q = 0; q < 4; ++q)
+          for (int r = 0; r < 4; ++r) {
+            const Eigen::Matrix3d m = k * Eigen::Matrix3d::Identity();
+            block(ba + 3 * q, ba + 3 * r, wa[idx(q)] * wa[idx(r)] * m);
+            block(bb + 3 * q, bb + 3 * r, wb[idx(q)] * wb[idx(r)] * m);
+            block(ba + 3 * q, bb + 3 * r, -wa[idx(q)] * wb[idx(r)] * m);
+            block(bb + 3 * r, ba + 3 * q, -wa[idx(q)] * wb[idx(r)] * m);
+          }
+        continue;
+      }
+      const double r = d.norm(), gt = (r - tie.rest) / tie.rest;
+      pairBlocks(d, (tie.multiplier + penalty * gt) / tie.rest, penalty / (tie.rest * tie.rest), ba, wa, bb, wb);
+    }
+  }
+
   // The bending energy of the first `yarnCount` yarns.
   [[nodiscard]] double bendingOf(const VecX& x, int yarnCount) {
     positions(x);
@@ -462,6 +622,9 @@ class FreeEnergy {
         }
         const double d = (curvePoint(x, si.yarn, u)[0] - curvePoint(x, sj.yarn, v)[0]).norm();
         // One yarn's pair that slid together along it is no contact.
+        if (si.junction >= 0 && si.junction == sj.junction &&
+            si.junctionArc + sj.junctionArc < 3.0 * selfExclusion)
+          continue;
         if (si.chain == sj.chain && si.yarn != sj.yarn && std::abs(si.arc - sj.arc) < 2.0 * selfExclusion)
           continue;
         if (si.yarn == sj.yarn) {
@@ -645,9 +808,49 @@ void addSelvedgeTurns(FreeEnergy& energy, const VecX& x, std::vector<V3>& contro
   for (size_t h = 0; h < count; ++h) {
     const FreeEnergy::Yarn& thread = energy.yarns[h];
     if (!thread.holding || thread.partner < 0) continue;
-    const FreeEnergy::Yarn& course = energy.yarns[idx(thread.partner)];
-    const bool side = course.course == 0 ? false : course.course % 2 == 0;
-    addTurn(energy, x, thread.partner, side, static_cast<int>(h), side, controls, targets, L);
+    const int partner = thread.partner;  // addTurn adds yarns: no references across it
+    const int course = energy.yarns[idx(partner)].course;
+    const bool side = course == 0 ? false : course % 2 == 0;
+    addTurn(energy, x, partner, side, static_cast<int>(h), side, controls, targets, L);
+    // Its far end closed into its course's end there, so that no yarn has a free end for the
+    // edge loops to slide off (a rope there, without contact, let them).
+    addTurn(energy, x, static_cast<int>(h), !side, partner, !side, controls, targets, L);
+    energy.yarns.back().closing = true;
+  }
+}
+
+// The samples within the self-exclusion of a course end where a closing turn meets the course
+// and its selvedge turn: the contact leaves their pairs alone, as one yarn's near its joint.
+void markJunctions(FreeEnergy& energy) {
+  const size_t n = energy.yarns.size();
+  std::vector<double> length(n, 0.0);
+  std::vector<std::vector<double>> local(n);  // per yarn: each sample's arc from its start
+  for (size_t y = 0; y < n; ++y) {
+    const FreeEnergy::Yarn& yarn = energy.yarns[y];
+    for (int i = yarn.first; i < yarn.first + yarn.count; ++i) {
+      const FreeEnergy::Sample& s = energy.samples[idx(i)];
+      local[y].push_back(length[y] + 0.5 * s.weight * s.speed);
+      length[y] += s.weight * s.speed;
+    }
+  }
+  const auto mark = [&](int yarn, bool end, int id) {
+    const FreeEnergy::Yarn& y = energy.yarns[idx(yarn)];
+    for (int i = y.first; i < y.first + y.count; ++i) {
+      const double arc = local[idx(yarn)][idx(i - y.first)];
+      const double to = end ? length[idx(yarn)] - arc : arc;
+      FreeEnergy::Sample& s = energy.samples[idx(i)];
+      if (to < 3.0 * energy.selfExclusion && (s.junction < 0 || to < s.junctionArc)) s.junction = id, s.junctionArc = to;
+    }
+  };
+  for (size_t t = 0; t < n; ++t) {
+    const FreeEnergy::Yarn& turn = energy.yarns[t];
+    if (!turn.closing) continue;
+    const int id = 2 * turn.partner + (turn.toEnd ? 1 : 0);
+    mark(static_cast<int>(t), true, id);
+    mark(turn.partner, turn.toEnd, id);
+    for (const FreeEnergy::Tie& w : energy.ties)
+      if (w.weld && w.yarnB == turn.partner && w.endB == turn.toEnd && w.yarnA != static_cast<int>(t))
+        mark(w.yarnA, w.endA, id);
   }
 }
 
@@ -661,7 +864,7 @@ void chainArcs(FreeEnergy& energy) {
   // link[2·yarn + end]: the (yarn, end) welded to it, or -1.
   std::vector<int> link(2 * n, -1);
   for (const FreeEnergy::Tie& t : energy.ties)
-    if (t.weld) {
+    if (t.weld && !(energy.yarns[idx(t.yarnA)].closing && t.endA)) {
       link[2 * idx(t.yarnA) + (t.endA ? 1 : 0)] = 2 * t.yarnB + (t.endB ? 1 : 0);
       link[2 * idx(t.yarnB) + (t.endB ? 1 : 0)] = 2 * t.yarnA + (t.endA ? 1 : 0);
     }
@@ -783,6 +986,62 @@ int minimize(Objective& f, VecX& x, int iterations, double tolerance) {
     const int steps = descend(f, x, 20);
     taken += steps;
     if (steps == 0 && x == start) break;  // no progress at all: more restarts would repeat it
+  }
+  f.reference.resize(0);
+  return taken;
+}
+
+// Newton's method on the sparse Hessian, each term's block made positive semi-definite (the
+// exact Hessian is indefinite even near the rest state: bent rods, the contact's sideways part)
+// and damped (Levenberg-Marquardt: H + λI, which also takes the free fabric's six rigid motions;
+// λ raised until the LDLᵀ factorisation is positive definite and a step lowers the energy,
+// lowered after full steps). Each step is cut to the step guard and backtracked until the energy
+// falls enough (Armijo). Returns the iterations taken; x is left at the last accepted point.
+int newton(Objective& f, VecX& x, int iterations, double tolerance, double& damping) {
+  damping = std::max(damping, 1e-8);
+  FreeEnergy& energy = f.energy;
+  VecX g;
+  f.reference.resize(0);
+  double e = f(x, g);
+  if (!std::isfinite(e)) return 0;
+  std::vector<Eigen::Triplet<double>> triplets;
+  Eigen::SparseMatrix<double> H(x.size(), x.size());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+  Eigen::SparseMatrix<double> I(x.size(), x.size());
+  I.setIdentity();
+  int taken = 0;
+  while (taken < iterations && g.norm() > tolerance) {
+    ++taken;
+    energy.hessian(x, triplets, true);
+    H.setFromTriplets(triplets.begin(), triplets.end());
+    bool stepped = false;
+    for (int attempt = 0; attempt < 30 && !stepped; ++attempt) {
+      solver.compute(H + damping * I);
+      const bool definite = solver.info() == Eigen::Success && (solver.vectorD().array() > 0.0).all();
+      const VecX p = definite ? VecX(-solver.solve(g)) : VecX();
+      const double slope = definite ? g.dot(p) : 0.0;
+      if (!definite || !p.allFinite() || !(slope < 0.0)) {
+        damping *= 10.0;
+        continue;
+      }
+      double t = std::min(1.0, 0.95 * f.maxMove / p.cwiseAbs().maxCoeff());
+      const double guarded = t;
+      VecX gt;
+      for (int h = 0; h < 12 && !stepped; ++h, t *= 0.5) {
+        const VecX trial = x + t * p;
+        f.reference.resize(0);
+        const double et = f(trial, gt);
+        if (std::isfinite(et) && et <= e + 1e-4 * t * slope) x = trial, e = et, g = gt, stepped = true;
+      }
+      if (!stepped) {
+        damping *= 10.0;
+        continue;
+      }
+      t *= 2.0;  // the step taken
+      // A full step: trust the model more; one the line search cut: less.
+      damping = t == 1.0 ? std::max(damping / 4.0, 1e-8) : t == guarded ? damping : damping * 2.0;
+    }
+    if (!stepped) break;
   }
   f.reference.resize(0);
   return taken;
@@ -1010,22 +1269,7 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
   }
   // Chain arcs: a course's yarn and its turns are one yarn, its arc running on through them.
   chainArcs(energy);
-  // A holding yarn's far end (the one no tail runs into) is tied to its course's yarn end there.
-  for (size_t a = 0; a < energy.yarns.size(); ++a) {
-    if (!energy.yarns[a].holding || energy.yarns[a].turnFrom >= 0) continue;
-    for (const bool end : {false, true}) {
-      bool welded = false;
-      for (const FreeEnergy::Tie& w : energy.ties)
-        welded = welded || (w.weld && w.yarnB == static_cast<int>(a) && w.endB == end);
-      if (welded) continue;
-      FreeEnergy::Tie tie;
-      tie.yarnA = static_cast<int>(a), tie.yarnB = energy.yarns[a].partner;
-      tie.endA = tie.endB = end;
-      tie.rest = (energy.endPoint(x, tie.yarnA, tie.endA) - energy.endPoint(x, tie.yarnB, tie.endB)).norm();
-      energy.ties.push_back(tie);
-    }
-  }
-
+  markJunctions(energy);
   // The contact as the repeat's final stage has it. Its stiffness and the yarn tension (the
   // multipliers) are what hold the relaxed repeat in equilibrium: the least-squares fit of
   // bending + κ·contact + Σ λ_c ∇ℓ_c / L_c = 0 on the repeat (relaxPhysical does not return them,
@@ -1121,6 +1365,13 @@ void FreeFabricEnergy::setThreads(int threads) { state_->energy.threads = std::c
 double FreeFabricEnergy::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& g) {
   return state_->energy.evaluate(x, g);
 }
+Eigen::SparseMatrix<double> FreeFabricEnergy::hessian(const Eigen::VectorXd& x, bool projected) {
+  std::vector<Eigen::Triplet<double>> triplets;
+  state_->energy.hessian(x, triplets, projected);
+  Eigen::SparseMatrix<double> h(x.size(), x.size());
+  h.setFromTriplets(triplets.begin(), triplets.end());
+  return h;
+}
 Eigen::VectorXd FreeFabricEnergy::stretch(const Eigen::VectorXd& x) { return state_->energy.stretch(x); }
 double FreeFabricEnergy::clearance(const Eigen::VectorXd& x) { return state_->energy.clearance(x, 2.0 * state_->d); }
 
@@ -1170,7 +1421,7 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
   report.variables = energy.variables;
   double lastEnergy = energy.evaluate(x, g);
   report.gradientRmsBefore = rms(g);
-  const double need = d * (1.0 - options.clearanceMargin);
+  const double need = d * (1.0 - options.clearanceTolerance);
 
   Objective f{energy, 0.3 * energy.floor, {}, kInf, {}, kInf};
   int iterations = 0;
@@ -1179,9 +1430,11 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
   double lastStretch = kInf;
   int stalled = 0;
   const double sqrtN = std::sqrt(static_cast<double>(x.size()));
+  double damping = 1.0;  // Newton's Levenberg-Marquardt shift, carried over the rounds
   while (iterations < options.maxIterations) {
     const int budget = std::min(options.maxIterations - iterations, 2000);
-    iterations += minimize(f, x, budget, 0.5 * accept * sqrtN);
+    iterations += options.newton ? newton(f, x, budget, 0.5 * accept * sqrtN, damping)
+                                 : minimize(f, x, budget, 0.5 * accept * sqrtN);
     ++report.rounds;
     const double e = energy.evaluate(x, g);
     gradientRms = rms(g);
@@ -1280,7 +1533,8 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
         << "): RMS gradient " << gradientRms
         << " per variable (tolerance " << accept << ", " << report.gradientRmsBefore
         << " at the start), stretch " << report.maxStretch << " (at most " << options.maxStretch
-        << "), clearance " << report.clearance << " mm of d = " << yarnDiameter << " mm; the fabric "
+        << "), clearance " << report.clearance << " mm (at least " << need * L << ", d = " << yarnDiameter
+        << " mm); the fabric "
         << width << " × " << height << " mm (" << startWidth << " × " << startHeight
         << " at the start), curl side " << report.curl.side << ", top " << report.curl.top << ", bottom "
         << report.curl.bottom << " mm";
@@ -1305,7 +1559,7 @@ nlohmann::json freeRelaxationToJson(const FreeRelaxation& r) {
       {"gradient_rms_before", r.gradientRmsBefore},
       {"gradient_tolerance", r.gradientTolerance},
       {"stopping_rule", "RMS gradient per variable at most gradient_tolerance, every cell within 0.2 % "
-                        "of its length"},
+                        "of its length, the clearance within 2 % of the yarn diameter"},
       {"variables", r.variables},
       {"iterations", r.iterations},
       {"rounds", r.rounds},

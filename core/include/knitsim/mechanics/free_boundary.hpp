@@ -89,6 +89,7 @@
 // its sign says which way the edge bends.
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
@@ -104,7 +105,11 @@ namespace knitsim {
 struct FreeRelaxOptions {
   PhysicalRelaxOptions repeat;    //!< for the periodic relaxation of the repeat (the start)
   int samplesPerSpan = 4;         //!< Gauss-Legendre points per knot span
-  double clearanceMargin = 1e-3;  //!< the clearance reached is at least d·(1 - margin)
+  double clearanceMargin = 1e-3;  //!< the contact floor: d·(1 - margin / 2) at the samples
+  //! Converged: the clearance refined on the curves at least d·(1 - this). The contact acts on
+  //! the samples (4 Gauss points a span, up to a third of a span apart), between which two
+  //! crossing yarns can come closer than at any sample by about 2 % of d.
+  double clearanceTolerance = 0.02;
   double activation = 0.04;       //!< contact acts from d·(1 + activation) inwards
   double maxStretch = 2e-3;       //!< every cell's relative length error at most this
   //! Converged: RMS gradient per variable at most this times 1 + the start's bending energy
@@ -114,6 +119,8 @@ struct FreeRelaxOptions {
   int threads = 2;                //!< worker threads of an energy evaluation (1 or 2)
   bool holding = true;            //!< a cast-on and a bind-off yarn hold the bottom and top
   double speedStiffness = 1e4;    //!< of the parameter-speed term (the first penalty, EI/L)
+  //! Damped Newton on the sparse Hessian (true) or LBFGS (false).
+  bool newton = true;
   //! False: a run that does not converge returns its state (converged false) instead of throwing.
   bool throwOnFailure = true;
 };
@@ -196,6 +203,9 @@ class FreeFabricEnergy {
   void setThreads(int threads);
   //! E and its gradient into g (resized); +infinity when a contact pair is at or inside the floor.
   double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& g);
+  //! The Hessian of E at x (sparse, symmetric). projected: every term's block with its negative
+  //! eigenvalues zeroed (positive semi-definite), as the Newton solver uses it.
+  [[nodiscard]] Eigen::SparseMatrix<double> hessian(const Eigen::VectorXd& x, bool projected = false);
   //! The smallest centreline distance between yarns (refined on the curves), in units of L.
   [[nodiscard]] double clearance(const Eigen::VectorXd& x);
   //! Relative length error of every cell, yarn by yarn.
