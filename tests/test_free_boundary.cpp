@@ -210,7 +210,7 @@ std::vector<Vec3> loopPart(const CoursePath& path, double shift, double u0, doub
 TEST(FreeBoundary, EdgeLoopsHoldTheBindOffAndCastOnYarns) {
   if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a repeat: the optimised build only";
   const LoopParameters loop;
-  for (const std::string name : {"jersey"}) {
+  for (const std::string name : {"jersey", "garter"}) {
     const int m = 4, n = 6;
     const StitchPattern pattern(builtinPattern(name));
     mechanics::FreeFabricEnergy energy(pattern, loop, loop.yarnDiameter, repeatOf(name), m, n);
@@ -302,7 +302,9 @@ TEST(FreeBoundary, HeldJerseyRelaxesToRestCurledAsJerseyIs) {
   none.maxIterations = 0;
   none.throwOnFailure = false;
   const FreeRelaxation start = relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 4, 4, none);
-  const FreeRelaxation r = relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 4, 4);
+  FreeRelaxOptions options;
+  options.threads = 1;  // the same energy (tested above); a second thread waits on a busy machine
+  const FreeRelaxation r = relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, 4, 4, options);
   const std::string state =
       "4 x 4 jersey, " + std::to_string(r.iterations) + " Newton iterations: RMS gradient " +
       std::to_string(r.gradientRms) + " (tolerance " + std::to_string(r.gradientTolerance) +

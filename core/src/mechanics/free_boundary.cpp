@@ -1125,6 +1125,7 @@ struct FreeFabricEnergy::State {
   double L = 0.0, d = 0.0, C = 0.0, bendPerCell = 0.0;
   int courses = 0, wales = 0, cols = 1;
   int courseYarns = 0;  // the yarns before the holding ones
+  std::vector<Eigen::Triplet<double>> triplets;  // the Hessian's, kept for their capacity
 };
 
 FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParameters& loop,
@@ -1366,10 +1367,9 @@ double FreeFabricEnergy::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& g) 
   return state_->energy.evaluate(x, g);
 }
 Eigen::SparseMatrix<double> FreeFabricEnergy::hessian(const Eigen::VectorXd& x, bool projected) {
-  std::vector<Eigen::Triplet<double>> triplets;
-  state_->energy.hessian(x, triplets, projected);
+  state_->energy.hessian(x, state_->triplets, projected);
   Eigen::SparseMatrix<double> h(x.size(), x.size());
-  h.setFromTriplets(triplets.begin(), triplets.end());
+  h.setFromTriplets(state_->triplets.begin(), state_->triplets.end());
   return h;
 }
 Eigen::VectorXd FreeFabricEnergy::stretch(const Eigen::VectorXd& x) { return state_->energy.stretch(x); }

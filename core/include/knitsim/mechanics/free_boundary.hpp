@@ -30,15 +30,23 @@
 // and clear of them, as the converged repeat's do, and the contact barrier (with the step guard
 // below) keeps the yarns from passing through each other from there.
 //
-// Nothing is held: the rigid motions of the free fabric cost nothing and LBFGS, whose steps are
-// combinations of gradients (which have no net force or torque), leaves them alone. A trial step
-// that moves any control point further than 0.3 of the contact floor from the last accepted point
-// is refused, so no step jumps one yarn across another.
+// The solver (FreeRelaxOptions::newton, the default): damped Newton on the energy's sparse
+// Hessian (B-spline bands along each yarn, the contact pairs, welds and ropes), every term's block
+// made positive semi-definite (a sample's 6 × 6 block in (C', C'') by its eigenvalues, a contact
+// pair's sideways part dropped when it is negative), shifted by λI (Levenberg-Marquardt, which
+// also takes the six rigid motions of the free fabric, which cost nothing) and factorised by
+// LDLᵀ. LBFGS (newton false) crawls here: at the tiled start and for thousands of iterations
+// the residual is the small difference of bending, contact and length forces of 30 (RMS) each.
+// A trial step that moves any control point further than 0.3 of the contact floor is cut or
+// refused, so no step jumps one yarn across another.
 //
 // Stopping rule: the root-mean-square gradient per variable, RMS(∇E), at most
 // gradientTolerance · (1 + b), with b the start's bending energy per knit cell (EI/L), i.e. the
-// mean force on a control point small against the bending force of a loop; and every cell within
-// maxStretch of its length. A run that does not get there throws NumericalError with the RMS
+// mean force on a control point small against the bending force of a loop; every cell within
+// maxStretch of its length; and the clearance refined on the curves at least
+// d · (1 - clearanceTolerance), 2 %: the contact acts on the sampled points, between which two
+// crossing yarns can come that much closer (a 1e-3 tolerance failed converged 8 × 8 jerseys at
+// 0.4 to 1.4 % overlap). A run that does not get there throws NumericalError with the RMS
 // gradient, stretch and clearance it reached.
 //
 // The edges held as yarn (FreeRelaxOptions::holding, the default). Without them nothing holds
@@ -67,17 +75,21 @@
 //   cast-on yarn's start and the last course's end into the bind-off yarn's end on its side, so
 //   that no course has a free end to be pulled out by (with the tails free, the top course of an
 //   8 × 8 jersey pulled out, dragging the bind-off yarn's end with it). The holding yarns' far
-//   ends are tied by a rope (rest length: the start's distance) to their course's end there.
+//   ends run on, by a closing turn of the same kind, into their course's end there, where three
+//   yarns then meet (the contact leaves their pairs within 6 d of arc of that joint alone), so
+//   that no yarn has a free end. (They were tied there by ropes, without contact: the edge loops
+//   slid off them, and once a solver got far enough, a held 4 × 4 jersey came apart into rings,
+//   its bending energy 3 % of the start's; the same with the holding yarns clamped in place.)
 // The path of the holding yarns is built for edge loops whose legs face one way (jersey): through
 // rib's knit and purl heads it runs into the fabric, and relaxFree throws NumericalError at the
 // start rather than start there (the contact floor would fall with it).
 //
-// Status (jersey, held): the fabric no longer comes apart (8 × 8 after 12 000 iterations: 6.1 mm
-// wide from 5.6, the side edges 0.55 mm behind the centre, the top 0.33 and the bottom 0.19 mm
-// in front: jersey's curl directions, as after 3 000), but it does not settle: the top and bottom
-// keep rolling, the energy still falls (3 285 EI/L at 3 000 iterations, 2 456 at 12 000) and the
-// RMS gradient is still 8.4 against a tolerance of 0.0087, so relaxFree throws (NumericalError,
-// with the extent and curl reached) and Fabric still refuses --boundary free.
+// Status (jersey, held, closed ends, Newton): a 4 × 4 converges (712 iterations, the stopping
+// rule met) rolled up, its edges bending as jersey's do; an 8 × 8 reaches the gradient and
+// stretch tolerances in 1 500 to 2 000 iterations (4 to 5 minutes at load 5), rolled into a tube
+// (the top and bottom met); a 16 × 16 is far from it after 2 minutes; garter does not stay flat
+// (a 4 × 4 rolls up 1.55 times as wide). So Fabric still refuses --boundary free (see
+// docs/validation.md, "Free edges").
 
 // The curl, measured on the relaxed data points (mm), with z_col(j) the mean z of wale j's
 // points over all courses and z_row(i) the mean z of course i's points, and z_mid the mean of the
