@@ -77,7 +77,8 @@ BENCHMARK(BM_FreeJerseyHessian)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// A whole relaxation of a held 4 × 4 jersey (Newton, the repeat's periodic relaxation included).
+// A whole relaxation of a held 4 × 4 jersey (LBFGS, then Newton; the repeat's periodic
+// relaxation included).
 void BM_FreeJerseyRelax(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const LoopParameters loop;

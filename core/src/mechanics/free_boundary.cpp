@@ -116,8 +116,8 @@ class FreeEnergy {
     std::array<double, 4> b0{}, b1{}, b2{};
     double weight = 0.0, u = 0.0, arc = 0.0;
     double speed = 0.0;  // |C'(u)| at the start
-    // A sample within the self-exclusion of a course end where three yarns meet (a course, its
-    // selvedge turn and a holding yarn's closing turn): that end's id and the arc to it.
+    // A sample near a course end where three yarns meet (a course, its selvedge turn and a
+    // holding yarn's closing turn; see markJunctions): that end's id and the arc to it.
     int junction = -1;
     double junctionArc = 0.0;
   };
@@ -819,8 +819,9 @@ void addSelvedgeTurns(FreeEnergy& energy, const VecX& x, std::vector<V3>& contro
   }
 }
 
-// The samples within the self-exclusion of a course end where a closing turn meets the course
-// and its selvedge turn: the contact leaves their pairs alone, as one yarn's near its joint.
+// The samples within three self-exclusions of arc (9 d) of a course end where a closing turn
+// meets the course and its selvedge turn: the contact leaves their pairs alone when the two arcs
+// to that joint add up to less than two (the refined clearance, three), as one yarn's near a joint.
 void markJunctions(FreeEnergy& energy) {
   const size_t n = energy.yarns.size();
   std::vector<double> length(n, 0.0);
@@ -1431,10 +1432,16 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
   int stalled = 0;
   const double sqrtN = std::sqrt(static_cast<double>(x.size()));
   double damping = 1.0;  // Newton's Levenberg-Marquardt shift, carried over the rounds
+  // LBFGS first: far from rest its iterations cost a thirtieth of Newton's and get about as far
+  // each; Newton then settles the state, which LBFGS does not.
+  int lbfgsIterations = 0;
   while (iterations < options.maxIterations) {
     const int budget = std::min(options.maxIterations - iterations, 2000);
-    iterations += options.newton ? newton(f, x, budget, 0.5 * accept * sqrtN, damping)
-                                 : minimize(f, x, budget, 0.5 * accept * sqrtN);
+    const bool useNewton = options.newton && lbfgsIterations >= options.lbfgsFirst;
+    const int done = useNewton ? newton(f, x, budget, 0.5 * accept * sqrtN, damping)
+                               : minimize(f, x, budget, 0.5 * accept * sqrtN);
+    iterations += done;
+    if (!useNewton) lbfgsIterations += done;
     ++report.rounds;
     const double e = energy.evaluate(x, g);
     gradientRms = rms(g);

@@ -30,13 +30,16 @@
 // and clear of them, as the converged repeat's do, and the contact barrier (with the step guard
 // below) keeps the yarns from passing through each other from there.
 //
-// The solver (FreeRelaxOptions::newton, the default): damped Newton on the energy's sparse
+// The solver: FreeRelaxOptions::lbfgsFirst LBFGS iterations, then (FreeRelaxOptions::newton,
+// the default) damped Newton on the energy's sparse
 // Hessian (B-spline bands along each yarn, the contact pairs, welds and ropes), every term's block
 // made positive semi-definite (a sample's 6 × 6 block in (C', C'') by its eigenvalues, a contact
 // pair's sideways part dropped when it is negative), shifted by λI (Levenberg-Marquardt, which
 // also takes the six rigid motions of the free fabric, which cost nothing) and factorised by
-// LDLᵀ. LBFGS (newton false) crawls here: at the tiled start and for thousands of iterations
-// the residual is the small difference of bending, contact and length forces of 30 (RMS) each.
+// LDLᵀ. LBFGS alone (newton false) crawls: at the tiled start and for thousands of iterations
+// the residual is the small difference of bending, contact and length forces of 30 (RMS) each;
+// but far from rest its iterations are cheap (2 ms against Newton's 75 on an 8 × 8) and get
+// about as far, so it goes first.
 // A trial step that moves any control point further than 0.3 of the contact floor is cut or
 // refused, so no step jumps one yarn across another.
 //
@@ -84,12 +87,11 @@
 // rib's knit and purl heads it runs into the fabric, and relaxFree throws NumericalError at the
 // start rather than start there (the contact floor would fall with it).
 //
-// Status (jersey, held, closed ends, Newton): a 4 × 4 converges (712 iterations, the stopping
-// rule met) rolled up, its edges bending as jersey's do; an 8 × 8 reaches the gradient and
-// stretch tolerances in 1 500 to 2 000 iterations (4 to 5 minutes at load 5), rolled into a tube
-// (the top and bottom met); a 16 × 16 is far from it after 2 minutes; garter does not stay flat
-// (a 4 × 4 rolls up 1.55 times as wide). So Fabric still refuses --boundary free (see
-// docs/validation.md, "Free edges").
+// Status (jersey, held, closed ends): a 4 × 4 and an 8 × 8 converge (6 379 and 6 674
+// iterations, 6 000 of them LBFGS; 18 and 75 s at load 4) rolled up, the side edges to the back
+// and the bottom to the face, the top's mean z about level with the centre; a 16 × 16 does not
+// within 2 minutes; garter does not stay flat (it rolls up too). So Fabric still refuses
+// --boundary free (see docs/validation.md, "Free edges").
 
 // The curl, measured on the relaxed data points (mm), with z_col(j) the mean z of wale j's
 // points over all courses and z_row(i) the mean z of course i's points, and z_mid the mean of the
@@ -131,8 +133,10 @@ struct FreeRelaxOptions {
   int threads = 2;                //!< worker threads of an energy evaluation (1 or 2)
   bool holding = true;            //!< a cast-on and a bind-off yarn hold the bottom and top
   double speedStiffness = 1e4;    //!< of the parameter-speed term (the first penalty, EI/L)
-  //! Damped Newton on the sparse Hessian (true) or LBFGS (false).
+  //! Damped Newton on the sparse Hessian (true) or LBFGS only (false).
   bool newton = true;
+  //! With newton: LBFGS iterations first (far from rest they cost a thirtieth of Newton's).
+  int lbfgsFirst = 6000;
   //! False: a run that does not converge returns its state (converged false) instead of throwing.
   bool throwOnFailure = true;
 };
