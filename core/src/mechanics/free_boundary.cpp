@@ -1455,6 +1455,8 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
                          .maxIterations = options.maxIterations, .energy = f.bestEnergy,
                          .gradientNorm = gradientRms, .gradientTolerance = accept,
                          .maxStretch = worst, .seconds = elapsed()});
+    // LBFGS that no longer lowers the energy hands over to Newton at once.
+    if (!useNewton && options.newton && stalled > 0) lbfgsIterations = options.lbfgsFirst, stalled = 0;
     if (stalled >= 3) break;
     if (gradientRms > accept) continue;  // the round ran out of iterations: go on
     if (worst < options.maxStretch) break;
