@@ -89,8 +89,9 @@
 //
 // Status (jersey, held, closed ends): a 4 × 4 and an 8 × 8 converge (6 379 and 6 674
 // iterations, 6 000 of them LBFGS; 18 and 75 s at load 4) rolled up, the side edges to the back
-// and the bottom to the face, the top's mean z about level with the centre; a 16 × 16 does not
-// within 2 minutes; garter does not stay flat (it rolls up too). So Fabric still refuses
+// and the bottom to the face, the top's mean z about level with the centre; a 16 × 16 converges
+// in 19 minutes (7 782 iterations), rolled into a tube by its sides, against the 2 minutes
+// asked for; garter does not stay flat (it rolls up too). So Fabric still refuses
 // --boundary free (see docs/validation.md, "Free edges").
 
 // The curl, measured on the relaxed data points (mm), with z_col(j) the mean z of wale j's
