@@ -30,15 +30,26 @@
 // and clear of them, as the converged repeat's do, and the contact barrier (with the step guard
 // below) keeps the yarns from passing through each other from there.
 //
-// Nothing is held: the rigid motions of the free fabric cost nothing and LBFGS, whose steps are
-// combinations of gradients (which have no net force or torque), leaves them alone. A trial step
-// that moves any control point further than 0.3 of the contact floor from the last accepted point
-// is refused, so no step jumps one yarn across another.
+// The solver: FreeRelaxOptions::lbfgsFirst LBFGS iterations, then (FreeRelaxOptions::newton,
+// the default) damped Newton on the energy's sparse
+// Hessian (B-spline bands along each yarn, the contact pairs, welds and ropes), every term's block
+// made positive semi-definite (a sample's 6 × 6 block in (C', C'') by its eigenvalues, a contact
+// pair's sideways part dropped when it is negative), shifted by λI (Levenberg-Marquardt, which
+// also takes the six rigid motions of the free fabric, which cost nothing) and factorised by
+// LDLᵀ. LBFGS alone (newton false) crawls: at the tiled start and for thousands of iterations
+// the residual is the small difference of bending, contact and length forces of 30 (RMS) each;
+// but far from rest its iterations are cheap (2 ms against Newton's 75 on an 8 × 8) and get
+// about as far, so it goes first.
+// A trial step that moves any control point further than 0.3 of the contact floor is cut or
+// refused, so no step jumps one yarn across another.
 //
 // Stopping rule: the root-mean-square gradient per variable, RMS(∇E), at most
 // gradientTolerance · (1 + b), with b the start's bending energy per knit cell (EI/L), i.e. the
-// mean force on a control point small against the bending force of a loop; and every cell within
-// maxStretch of its length. A run that does not get there throws NumericalError with the RMS
+// mean force on a control point small against the bending force of a loop; every cell within
+// maxStretch of its length; and the clearance refined on the curves at least
+// d · (1 - clearanceTolerance), 2 %: the contact acts on the sampled points, between which two
+// crossing yarns can come that much closer (a 1e-3 tolerance failed converged 8 × 8 jerseys at
+// 0.4 to 1.4 % overlap). A run that does not get there throws NumericalError with the RMS
 // gradient, stretch and clearance it reached.
 //
 // The edges held as yarn (FreeRelaxOptions::holding, the default). Without them nothing holds
@@ -67,17 +78,21 @@
 //   cast-on yarn's start and the last course's end into the bind-off yarn's end on its side, so
 //   that no course has a free end to be pulled out by (with the tails free, the top course of an
 //   8 × 8 jersey pulled out, dragging the bind-off yarn's end with it). The holding yarns' far
-//   ends are tied by a rope (rest length: the start's distance) to their course's end there.
+//   ends run on, by a closing turn of the same kind, into their course's end there, where three
+//   yarns then meet (the contact leaves their pairs within 6 d of arc of that joint alone), so
+//   that no yarn has a free end. (They were tied there by ropes, without contact: the edge loops
+//   slid off them, and once a solver got far enough, a held 4 × 4 jersey came apart into rings,
+//   its bending energy 3 % of the start's; the same with the holding yarns clamped in place.)
 // The path of the holding yarns is built for edge loops whose legs face one way (jersey): through
 // rib's knit and purl heads it runs into the fabric, and relaxFree throws NumericalError at the
 // start rather than start there (the contact floor would fall with it).
 //
-// Status (jersey, held): the fabric no longer comes apart (8 × 8 after 12 000 iterations: 6.1 mm
-// wide from 5.6, the side edges 0.55 mm behind the centre, the top 0.33 and the bottom 0.19 mm
-// in front: jersey's curl directions, as after 3 000), but it does not settle: the top and bottom
-// keep rolling, the energy still falls (3 285 EI/L at 3 000 iterations, 2 456 at 12 000) and the
-// RMS gradient is still 8.4 against a tolerance of 0.0087, so relaxFree throws (NumericalError,
-// with the extent and curl reached) and Fabric still refuses --boundary free.
+// Status (jersey, held, closed ends): a 4 × 4 and an 8 × 8 converge (6 379 and 6 674
+// iterations, 6 000 of them LBFGS; 18 and 75 s at load 4) rolled up, the side edges to the back
+// and the bottom to the face, the top's mean z about level with the centre; a 16 × 16 converges
+// in 19 minutes (7 782 iterations), rolled into a tube by its sides, against the 2 minutes
+// asked for; garter does not stay flat (it rolls up too). So Fabric still refuses
+// --boundary free (see docs/validation.md, "Free edges").
 
 // The curl, measured on the relaxed data points (mm), with z_col(j) the mean z of wale j's
 // points over all courses and z_row(i) the mean z of course i's points, and z_mid the mean of the
@@ -89,6 +104,7 @@
 // its sign says which way the edge bends.
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
@@ -104,7 +120,11 @@ namespace knitsim {
 struct FreeRelaxOptions {
   PhysicalRelaxOptions repeat;    //!< for the periodic relaxation of the repeat (the start)
   int samplesPerSpan = 4;         //!< Gauss-Legendre points per knot span
-  double clearanceMargin = 1e-3;  //!< the clearance reached is at least d·(1 - margin)
+  double clearanceMargin = 1e-3;  //!< the contact floor: d·(1 - margin / 2) at the samples
+  //! Converged: the clearance refined on the curves at least d·(1 - this). The contact acts on
+  //! the samples (4 Gauss points a span, up to a third of a span apart), between which two
+  //! crossing yarns can come closer than at any sample by about 2 % of d.
+  double clearanceTolerance = 0.02;
   double activation = 0.04;       //!< contact acts from d·(1 + activation) inwards
   double maxStretch = 2e-3;       //!< every cell's relative length error at most this
   //! Converged: RMS gradient per variable at most this times 1 + the start's bending energy
@@ -114,6 +134,10 @@ struct FreeRelaxOptions {
   int threads = 2;                //!< worker threads of an energy evaluation (1 or 2)
   bool holding = true;            //!< a cast-on and a bind-off yarn hold the bottom and top
   double speedStiffness = 1e4;    //!< of the parameter-speed term (the first penalty, EI/L)
+  //! Damped Newton on the sparse Hessian (true) or LBFGS only (false).
+  bool newton = true;
+  //! With newton: LBFGS iterations first (far from rest they cost a thirtieth of Newton's).
+  int lbfgsFirst = 6000;
   //! False: a run that does not converge returns its state (converged false) instead of throwing.
   bool throwOnFailure = true;
 };
@@ -196,6 +220,9 @@ class FreeFabricEnergy {
   void setThreads(int threads);
   //! E and its gradient into g (resized); +infinity when a contact pair is at or inside the floor.
   double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& g);
+  //! The Hessian of E at x (sparse, symmetric). projected: every term's block with its negative
+  //! eigenvalues zeroed (positive semi-definite), as the Newton solver uses it.
+  [[nodiscard]] Eigen::SparseMatrix<double> hessian(const Eigen::VectorXd& x, bool projected = false);
   //! The smallest centreline distance between yarns (refined on the curves), in units of L.
   [[nodiscard]] double clearance(const Eigen::VectorXd& x);
   //! Relative length error of every cell, yarn by yarn.
