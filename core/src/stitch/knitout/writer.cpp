@@ -42,6 +42,16 @@ struct CarrierState {
   std::string name;
   bool in = false;
   char lastDirection = '+';  // the direction of its last pass; the next one goes the other way
+
+  //! Brings the carrier in before its first pass (`inOp`: "in " or "inhook "); a carrier brought
+  //! in later starts from the right, as the first one did. True when it was brought in now.
+  bool bringIn(std::ostream& out, const char* inOp) {
+    if (in) return false;
+    out << inOp << name << '\n';
+    in = true;
+    lastDirection = '+';
+    return true;
+  }
 };
 
 }  // namespace
@@ -139,12 +149,7 @@ void writeJacquard(std::ostream& out, Writer& w, std::vector<CarrierState>& carr
       for (long j = 1; j <= n && !any; ++j) any = colorAt(i, j - 1) == k || backs(j);
       if (!any) continue;  // nothing of this colour in the course: its carrier waits
       CarrierState& c = carriers[static_cast<std::size_t>(k)];
-      const bool fresh = !c.in;
-      if (fresh) {
-        out << inOp << c.name << '\n';
-        c.in = true;
-        c.lastDirection = '+';
-      }
+      const bool fresh = c.bringIn(out, inOp);
       const char direction = c.lastDirection == '+' ? '-' : '+';
       for (long s = 0; s < n; ++s) {
         const long j = direction == '+' ? s + 1 : n - s;
@@ -270,13 +275,7 @@ void writeKnitout(std::ostream& out, const StitchChart& chart, const WriterOptio
     }
     for (const int color : courseColors(i)) {
       CarrierState& c = carriers[static_cast<std::size_t>(color)];
-      const bool fresh = !c.in;
-      if (fresh) {
-        // A carrier brought in later starts from the right, as the first one did.
-        out << inOp << c.name << '\n';
-        c.in = true;
-        c.lastDirection = '+';
-      }
+      const bool fresh = c.bringIn(out, inOp);
       const char direction = c.lastDirection == '+' ? '-' : '+';
       for (long k = 0; k < n; ++k) {
         const long j = direction == '+' ? k + 1 : n - k;
