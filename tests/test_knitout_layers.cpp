@@ -25,6 +25,7 @@
 #include <random>
 #include <sstream>
 
+#include "knitsim/analysis/analysis.hpp"
 #include "knitsim/errors.hpp"
 #include "knitsim/fabric.hpp"
 #include "knitsim/geometry/two_layer.hpp"
@@ -425,6 +426,37 @@ TEST(KnitoutLayers, DocumentedProgramsHaveTheirSizes) {
   EXPECT_EQ(rib.courses(), 12);
   EXPECT_EQ(rib.wales(), 20);
   for (const LayerCourse& c : rib.spec().twoLayer->courses) EXPECT_FALSE(c.closed);
+}
+
+// A two-layer fabric weighs both layers' yarn over the face's area (the needles the body spans
+// times its courses): the yarn measured here by a fine polyline on every course's curve.
+TEST(KnitoutLayers, WeightCountsTheYarnOfBothLayers) {
+  for (const char* name : {"tube.k", "ke-interlock.k", "full-rib.k", "jacquard-birdseye.k"}) {
+    SCOPED_TRACE(name);
+    FabricSpec spec;
+    setSpecField(spec, "stitch_length", "2.8");
+    setSpecField(spec, "yarn_tex", "20");
+    const Fabric f = knitoutFabric(kData / name, spec);
+    ASSERT_TRUE(f.isTwoLayer());
+    double yarn = 0.0;  // mm
+    for (int i = 0; i < f.courses(); ++i)
+      for (int slot = 0; slot < f.courseYarnCount(i); ++slot) {
+        const NurbsCurve curve = f.courseCurve(i, slot);
+        const double u0 = curve.domainStart(), u1 = curve.domainEnd();
+        const int steps = 400 * f.wales();
+        Vec3 prev = curve.point(u0);
+        for (int k = 1; k <= steps; ++k) {
+          const Vec3 p = curve.point(u0 + (u1 - u0) * k / steps);
+          yarn += (p - prev).norm();
+          prev = p;
+        }
+      }
+    const double faceMm2 = f.spec().twoLayer->columns * f.loop().loopWidth * f.courses() * f.loop().courseSpacing;
+    const double gsm = yarn * 20.0 / faceMm2;  // mm · g/km over mm²: g/m²
+    const FabricAnalysis a = analyzeFabric(f);
+    ASSERT_TRUE(a.arealDensityGsm.has_value());
+    EXPECT_NEAR(*a.arealDensityGsm / gsm, 1.0, 2e-3) << *a.arealDensityGsm << " g/m² against " << gsm;
+  }
 }
 
 TEST(KnitoutLayers, BodiesThatCannotBeLaidOutAreChartErrors) {

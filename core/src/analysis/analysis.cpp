@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "knitsim/errors.hpp"
+#include "knitsim/geometry/two_layer.hpp"
 #include "knitsim/geometry/clearance.hpp"
 
 namespace knitsim {
@@ -98,7 +99,12 @@ FabricAnalysis analyzeFabric(const Fabric& fabric, const YarnCount* count) {
                                                     toString(*known));
     r.yarnTex = tex;
     r.tightnessFactor = std::sqrt(tex) / r.loopLengthMm;
-    r.arealDensityGsm = r.stitchDensityPerCm2 * r.loopLengthMm * tex / 100.0;
+    // Two layers (a tube laid flat, interlock, a double-bed jacquard) weigh what both layers'
+    // loops weigh over the face's area: their courses hold more loops than the face has needles.
+    const double loopsPerFaceCell =
+        fabric.isTwoLayer() ? static_cast<double>(spec.twoLayer->cellsPerCourse()) / spec.twoLayer->columns
+                            : 1.0;
+    r.arealDensityGsm = r.stitchDensityPerCm2 * loopsPerFaceCell * r.loopLengthMm * tex / 100.0;
   }
   const double cell = loop.loopWidth * loop.courseSpacing;
   r.coverFactor = d * r.loopLengthMm / cell;

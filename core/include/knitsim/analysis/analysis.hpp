@@ -58,7 +58,9 @@ struct FabricAnalysis {
   double fabricThicknessMm = 0.0;  //!< z range of the centreline + d
   std::optional<double> yarnTex;   //!< when a count is known
   std::optional<double> tightnessFactor;  //!< sqrt(tex) / l, l in mm
-  std::optional<double> arealDensityGsm;  //!< S · l · tex / 100, S per cm², l in mm
+  //! S · l · tex / 100, S per cm², l in mm; a two-layer fabric's times the loops a course holds
+  //! per needle of its face (both layers' yarn over the face's area)
+  std::optional<double> arealDensityGsm;
   double coverFactor = 0.0;        //!< d · l / (W · C): the yarn's projected area over the cell's
   double yarnVolumeFraction = 0.0;  //!< (π d² / 4) · l / (W · C · thickness)
   Clearance clearance;             //!< smallest centreline distance (minimumClearance)
