@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(assimp REQUIRED)
 include(GoogleTest)
 
 # Library tests: link the core only.
@@ -87,10 +88,18 @@ gtest_discover_tests(knitsim_mechanics_pattern_tests DISCOVERY_TIMEOUT 60)
 add_executable(knitsim_free_boundary_tests test_free_boundary.cpp)
 target_link_libraries(knitsim_free_boundary_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
 gtest_discover_tests(knitsim_free_boundary_tests DISCOVERY_TIMEOUT 60)
+# A Fabric with free edges: relaxFree's paths in every consumer (curves, analysis, export read back
+# by assimp, renders on llvmpipe, analyze --json), its curl and what it refuses.
+add_executable(knitsim_free_fabric_tests test_free_fabric.cpp)
+target_link_libraries(knitsim_free_fabric_tests PRIVATE
+  knitsim::render assimp::assimp GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_free_fabric_tests PRIVATE KNITSIM_EXE="$<TARGET_FILE:knitsim>")
+add_dependencies(knitsim_free_fabric_tests knitsim)
+gtest_discover_tests(knitsim_free_fabric_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "EGL_PLATFORM=surfaceless;LIBGL_ALWAYS_SOFTWARE=1;GALLIUM_DRIVER=llvmpipe")
 
 # Mesh export: golden bytes, assimp read-back, the glTF-Validator (node, tools/gltf-validator) and
 # the export command; writing files (test_io.cpp): symlinks, FIFOs, devices, full disks, signals.
-find_package(assimp REQUIRED)
 add_executable(knitsim_export_tests test_export.cpp test_io.cpp test_manifold.cpp)
 target_link_libraries(knitsim_export_tests PRIVATE
   knitsim::core assimp::assimp GTest::gtest_main knitsim::warnings)

@@ -14,6 +14,7 @@
 #include "knitsim/analysis/analysis.hpp"
 #include "knitsim/errors.hpp"
 #include "knitsim/io/io.hpp"
+#include "knitsim/mechanics/free_boundary.hpp"
 #include "knitsim/mechanics/relax.hpp"
 
 namespace knitsim::cli {
@@ -86,6 +87,25 @@ void writePhysicalRelaxation(std::ostream& out, const PhysicalRelaxation& r, con
                                               "near the chart's");
   row(out, "  relaxed W", fixed(a.loop.loopWidth, 6), "mm (was " + fixed(r.repeatWidthBefore / (a.structure.repeatWales > 0 ? a.structure.repeatWales : 1), 6) + ")");
   row(out, "  relaxed C", fixed(a.loop.courseSpacing, 6), "mm (was " + fixed(r.courseSpacingBefore, 6) + ")");
+  row(out, "  clearance", fixed(r.clearance, 6), "mm (d = " + fixed(r.yarnDiameter, 6) + ")");
+  row(out, "  max stretch", fixed(r.maxStretch, 6), "relative, per cell");
+}
+
+void writeFreeRelaxation(std::ostream& out, const FreeRelaxation& r) {
+  row(out, "relaxation", "", "(--relax=physical --boundary free: the whole fabric, its edges free)");
+  row(out, "  converged", r.converged ? "yes" : "no",
+      std::to_string(r.iterations) + " iterations, " + fixed(r.seconds, 1) +
+          " s, from the periodic repeat relaxed");
+  row(out, "  energy: bending", fixed(r.bendingEnergy, 3), "EI/L (EI = 1, lengths in stitch lengths)");
+  row(out, "  energy: contact", fixed(r.contactEnergy, 3), "EI/L");
+  row(out, "  energy: length", fixed(r.lengthEnergy, 3), "EI/L (augmented Lagrangian)");
+  row(out, "  gradient RMS", fixed(r.gradientRms, 6), "per variable (tolerance " + fixed(r.gradientTolerance, 6) + ")");
+  row(out, "  width × height", fixed(r.width, 3) + " × " + fixed(r.height, 3),
+      "mm, the relaxed fabric's extent (" + fixed(r.wales * r.loopWidth, 3) + " × " +
+          fixed(r.courses * r.courseSpacing, 3) + " flat)");
+  row(out, "  curl: side edges", fixed(r.curl.side, 3), "mm, mean z less the centre's (< 0: to the back)");
+  row(out, "  curl: top edge", fixed(r.curl.top, 3), "mm (> 0: to the face)");
+  row(out, "  curl: bottom edge", fixed(r.curl.bottom, 3), "mm (> 0: to the face)");
   row(out, "  clearance", fixed(r.clearance, 6), "mm (d = " + fixed(r.yarnDiameter, 6) + ")");
   row(out, "  max stretch", fixed(r.maxStretch, 6), "relative, per cell");
 }
@@ -189,12 +209,14 @@ void addAnalyzeCommand(CLI::App& app, Action& action) {
             r["courses_per_cm"] = analysis.coursesPerCm;
             j["relaxation"] = r;
           }
+          if (const FreeRelaxation* free = fabric.freeRelaxation()) j["relaxation"] = freeRelaxationToJson(*free);
           j["engineering"] = engineering ? engineeringToJson(*engineering) : nlohmann::json(nullptr);
           out << j.dump(2) << '\n';
         } else {
           writeTable(out, analysis);
           if (fabric.relaxation()) writeRelaxation(out, *fabric.relaxation());
           if (fabric.physicalRelaxation()) writePhysicalRelaxation(out, *fabric.physicalRelaxation(), analysis);
+          if (const FreeRelaxation* free = fabric.freeRelaxation()) writeFreeRelaxation(out, *free);
           if (engineering) writeEngineeringTable(out, *engineering);
           else row(out, "fabric engineering", "-", "(give --stitch-length and --yarn-count)");
         }

@@ -10,6 +10,7 @@
 
 #include "knitsim/errors.hpp"
 #include "knitsim/geometry/two_layer.hpp"
+#include "knitsim/mechanics/free_boundary.hpp"
 
 namespace knitsim {
 
@@ -120,14 +121,17 @@ void FabricSpec::validate() const {
     msg << "must be a finite density in g/cm³ greater than 0, got " << fibreDensity;
     throw InvalidParameterError("fibre_density", msg.str());
   }
-  // The boundary belongs to the physical relaxation; free edges are not there yet.
+  // The boundary belongs to the physical relaxation.
   if (explicitKeys.contains("boundary") && !(relax && relaxMode == RelaxMode::Physical))
     throw InvalidParameterError("boundary", std::string("applies to the physical relaxation only: give "
                                             "--relax=physical with --boundary ") +
                                                 (relaxBoundary == RelaxBoundary::Free ? "free" : "periodic"));
-  if (relax && relaxBoundary == RelaxBoundary::Free)
-    throw InvalidParameterError("boundary", "free is not implemented yet: the physical relaxation "
-                                            "relaxes one periodic repeat (--boundary periodic)");
+  if (relax && relaxMode == RelaxMode::Physical && relaxBoundary == RelaxBoundary::Free &&
+      (courses < 2 || wales < 2 || long{courses} * wales > kMaxFreeLoops))
+    throw InvalidParameterError(courses < 2 || (wales >= 2 && courses >= wales) ? "courses" : "wales",
+                                "--boundary free relaxes the whole fabric: 2 × 2 to " +
+                                    std::to_string(kMaxFreeLoops) + " loops (courses × wales), got " +
+                                    std::to_string(courses) + " × " + std::to_string(wales));
   for (const Vec3& d : dataPointDisplacements)
     if (!d.allFinite())
       throw InvalidParameterError("data_point_displacements", "must be finite vectors in mm");
@@ -200,6 +204,9 @@ Fabric::Fabric(FabricSpec spec)
                                              " are cleared by a bare --relax (anchored to the drawn "
                                              "loops), not relaxed freely: use --relax, not "
                                              "--relax=physical");
+  } else if (spec_.relax && spec_.relaxMode == RelaxMode::Physical &&
+             spec_.relaxBoundary == RelaxBoundary::Free) {
+    relaxFreely();
   } else if (spec_.relaxesPhysically(pattern_.isJersey())) {
     relaxPhysically();
   } else {
@@ -281,11 +288,75 @@ bool fits(const RelaxedRepeat& r, const FabricSpec& spec, const StitchPattern& p
   return true;
 }
 
+// The periodic relaxation's options for this spec and pattern.
+PhysicalRelaxOptions physicalOptions(const FabricSpec& spec, const StitchPattern& pattern) {
+  // A bare --relax asks for yarns that clear: a feasible state is enough there (and says so).
+  PhysicalRelaxOptions options;
+  options.acceptFeasible = spec.relaxMode == RelaxMode::Clear;
+  // A tuck's loop stretches along its course as it relaxes, and 4 samples a knot span then let
+  // a yarn slip between two samples of it (single pique lost its crossings so): twice as many.
+  for (int i = 0; i < pattern.rows(); ++i)
+    for (int j = 0; j < pattern.columns(); ++j) {
+      const StitchType t = pattern.stitch(i, j);
+      if (t == StitchType::Tuck) options.samplesPerSpan = 8;
+      // Held loops slide freely without friction and the free relaxation of a chart with tucks
+      // or misses reaches no stationary point and breaks the conventions: a bare --relax there
+      // clears the start, anchored to it (docs/validation.md section 7).
+      if ((t == StitchType::Tuck || t == StitchType::Miss) && spec.relaxMode == RelaxMode::Clear)
+        options.anchor = 1.0;
+    }
+  // Moved loops (a knitout body, wrapped round as its repeat): cleared near where they are drawn.
+  if (spec.loopMoves) options.anchor = 1.0, options.quickContinuation = true;
+  // A given stitch length is the yarn fed per needle: held to 0.05 % a cell.
+  if (spec.stitchLength) options.maxStretch = 5e-4;
+  return options;
+}
+
+// The relaxed loop: W and C from the period; H and T scaled by the yarns' extent in y and z.
+LoopParameters relaxedLoop(const FabricSpec& spec, const StitchPattern& pattern,
+                           const PhysicalRelaxation& r) {
+  const auto extent = [](const std::vector<std::vector<CoursePath>>& rows, int axis) {
+    double e = 0.0;
+    for (const auto& row : rows)
+      for (const CoursePath& p : row) {
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        for (const Vec3& v : p.dataPoints) lo = std::min(lo, v[axis]), hi = std::max(hi, v[axis]);
+        e = std::max(e, hi - lo);
+      }
+    return e;
+  };
+  const auto before = coursePaths(pattern, spec.loop, zeroDisplacements(), spec.loopMoves.get());
+  LoopParameters out = spec.loop;
+  out.loopWidth = r.repeatWidth / pattern.columns();
+  out.courseSpacing = r.courseSpacing;
+  out.loopHeight = spec.loop.loopHeight * extent(r.paths, 1) / extent(before, 1);
+  out.thickness = spec.loop.thickness * extent(r.paths, 2) / extent(before, 2);
+  return out;
+}
+
+// The spec's charts tiled to the whole m × n fabric, as one repeat.
+StitchPattern wholeFabricPattern(const FabricSpec& spec) {
+  const int m = spec.courses, n = spec.wales;
+  std::vector<StitchType> cells;
+  cells.reserve(idx(long{m} * n));
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) cells.push_back(spec.pattern.at(i, j));
+  const StitchChart stitches(m, n, std::move(cells));
+  if (!spec.colorwork) return StitchPattern(stitches);
+  ColorChart colors = *spec.colorwork;
+  colors.rows = m, colors.columns = n;
+  colors.cells.clear();
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) colors.cells.push_back(spec.colorwork->at(i, j));
+  const int colorCount = !colors.palette.empty()
+                             ? static_cast<int>(colors.palette.size())
+                             : static_cast<int>(std::max<size_t>(1, spec.courseColors.size()));
+  return StitchPattern(stitches, &colors, colorCount);
+}
+
 }  // namespace
 
 void Fabric::relaxPhysically() {
-  if (spec_.relaxBoundary == RelaxBoundary::Free)
-    throw InvalidParameterError("boundary", "free edges are not implemented yet; use periodic");
   const double d = largestDiameter(spec_);
   std::shared_ptr<const RelaxedRepeat> carried = spec_.relaxedRepeat;
   // Moved loops are not in the chart (a cable crossing either way has the same cells): a carried
@@ -295,45 +366,9 @@ void Fabric::relaxPhysically() {
     made->input = spec_.loop;
     made->yarnDiameter = d;
     made->stitchLength = spec_.stitchLength;
-    // A bare --relax asks for yarns that clear: a feasible state is enough there (and says so).
-    PhysicalRelaxOptions options;
-    options.acceptFeasible = spec_.relaxMode == RelaxMode::Clear;
-    // A tuck's loop stretches along its course as it relaxes, and 4 samples a knot span then let
-    // a yarn slip between two samples of it (single pique lost its crossings so): twice as many.
-    for (int i = 0; i < pattern_.rows(); ++i)
-      for (int j = 0; j < pattern_.columns(); ++j) {
-        const StitchType t = pattern_.stitch(i, j);
-        if (t == StitchType::Tuck) options.samplesPerSpan = 8;
-        // Held loops slide freely without friction and the free relaxation of a chart with tucks
-        // or misses reaches no stationary point and breaks the conventions: a bare --relax there
-        // clears the start, anchored to it (docs/validation.md section 7).
-        if ((t == StitchType::Tuck || t == StitchType::Miss) && spec_.relaxMode == RelaxMode::Clear)
-          options.anchor = 1.0;
-      }
-    // Moved loops (a knitout body, wrapped round as its repeat): cleared near where they are drawn.
-    if (spec_.loopMoves) options.anchor = 1.0, options.quickContinuation = true;
-    // A given stitch length is the yarn fed per needle: held to 0.05 % a cell.
-    if (spec_.stitchLength) options.maxStretch = 5e-4;
-    made->report = relaxPhysical(pattern_, spec_.loop, d, spec_.stitchLength, options, spec_.loopMoves.get());
-    // The relaxed loop: W and C from the period; H and T scaled by the yarns' extent in y and z.
-    const auto extent = [](const std::vector<std::vector<CoursePath>>& rows, int axis) {
-      double e = 0.0;
-      for (const auto& row : rows)
-        for (const CoursePath& p : row) {
-          double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-          for (const Vec3& v : p.dataPoints) lo = std::min(lo, v[axis]), hi = std::max(hi, v[axis]);
-          e = std::max(e, hi - lo);
-        }
-      return e;
-    };
-    const auto before = coursePaths(pattern_, spec_.loop, zeroDisplacements(), spec_.loopMoves.get());
-    LoopParameters out = spec_.loop;
-    const PhysicalRelaxation& r = made->report;
-    out.loopWidth = r.repeatWidth / pattern_.columns();
-    out.courseSpacing = r.courseSpacing;
-    out.loopHeight = spec_.loop.loopHeight * extent(r.paths, 1) / extent(before, 1);
-    out.thickness = spec_.loop.thickness * extent(r.paths, 2) / extent(before, 2);
-    made->output = out;
+    made->report = relaxPhysical(pattern_, spec_.loop, d, spec_.stitchLength,
+                                 physicalOptions(spec_, pattern_), spec_.loopMoves.get());
+    made->output = relaxedLoop(spec_, pattern_, made->report);
     carried = std::move(made);
   }
   spec_.relaxedRepeat = carried;
@@ -351,6 +386,31 @@ void Fabric::relaxPhysically() {
     points[8] = path.dataPoints[0] + path.curve.drift();
     dataPoints_ = points;
   }
+}
+
+void Fabric::relaxFreely() {
+  const double d = largestDiameter(spec_);
+  FreeRelaxOptions options;
+  options.repeat = physicalOptions(spec_, pattern_);
+  auto made = std::make_shared<FreeRelaxation>(relaxFree(pattern_, spec_.loop, d, spec_.stitchLength,
+                                                         spec_.courses, spec_.wales, options));
+  // The periodic repeat it started from, carried so that a copy of the spec with the periodic
+  // boundary (the renderer's one-loop view) does not relax it again.
+  auto repeat = std::make_shared<RelaxedRepeat>();
+  repeat->input = spec_.loop;
+  repeat->yarnDiameter = d;
+  repeat->stitchLength = spec_.stitchLength;
+  repeat->report = made->repeat;
+  repeat->output = relaxedLoop(spec_, pattern_, made->repeat);
+  spec_.relaxedRepeat = repeat;
+  // The courses' paths are in course coordinates, course i's sinker line i·C up: C is the tiled
+  // start's, the repeat's; W and C stay the repeat's, the interior's (the edges curl).
+  spec_.loop = repeat->output;
+  spec_.loop.courseSpacing = made->courseSpacing;
+  spec_.loop.loopWidth = made->loopWidth;
+  pattern_ = wholeFabricPattern(spec_);
+  paths_ = made->paths;
+  free_ = std::move(made);
 }
 
 void Fabric::checkCell(int course, int wale) const {

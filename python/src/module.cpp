@@ -18,6 +18,7 @@
 #include "knitsim/errors.hpp"
 #include "knitsim/io/export.hpp"
 #include "knitsim/machine/machine_settings.hpp"
+#include "knitsim/mechanics/free_boundary.hpp"
 #include "knitsim/mechanics/physical.hpp"
 #include "knitsim/mechanics/relax.hpp"
 #include "knitsim/render/image.hpp"
@@ -166,6 +167,7 @@ py::object analyze(const Fabric& fabric) {
       r["courses_per_cm"] = j.at("courses_per_cm");
       j["relaxation"] = r;
     }
+    if (const FreeRelaxation* free = fabric.freeRelaxation()) j["relaxation"] = freeRelaxationToJson(*free);
     // The machine, weight, width and shrinkage with Munden's constants, as `analyze --json`.
     const FabricSpec& spec = fabric.spec();
     j["engineering"] = spec.stitchLength && spec.yarnCount

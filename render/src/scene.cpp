@@ -476,6 +476,7 @@ bool impostorApplies(const Fabric& fabric, const Camera& camera, int height, dou
   // The tile is whole repeats: a fabric smaller than one is drawn as it is.
   if (fabric.courses() < stripeCycle(fabric) || fabric.wales() < fabric.repeatWales()) return false;
   if (fabric.isTwoLayer()) return false;  // its courses do not repeat across: a tube is closed
+  if (fabric.hasFreeEdges()) return false;  // every loop its own shape: no tile stands for them
   return true;
 }
 
@@ -661,6 +662,8 @@ Scene buildScene(const Fabric& fabric, const SceneOptions& options, const Rgb& b
         // Loop (0, 0) alone: the plies of a one-loop fabric with the same centreline.
         FabricSpec spec = fabric.spec();
         spec.courses = spec.wales = 1;
+        // A loop alone has no edges: a free fabric's is the interior's, the periodic repeat's.
+        spec.relaxBoundary = RelaxBoundary::Periodic;
         if (const auto& relaxation = fabric.relaxation()) {
           spec.relax = false;
           spec.dataPointDisplacements = relaxation->displacements;

@@ -28,7 +28,8 @@
 
 namespace knitsim {
 
-struct TwoLayerBody;  // knitsim/geometry/two_layer.hpp
+struct TwoLayerBody;    // knitsim/geometry/two_layer.hpp
+struct FreeRelaxation;  // knitsim/mechanics/free_boundary.hpp
 
 //! A yarn as the renderer and the exporters see it.
 struct Yarn {
@@ -60,7 +61,7 @@ enum class RelaxMode {
 //! What surrounds the relaxed repeat (spec key `boundary`, physical relaxation only).
 enum class RelaxBoundary {
   Periodic,  //!< the repeat tiles the plane, zero stress across its edges
-  Free,      //!< the whole m × n fabric with free edges: not implemented yet
+  Free,      //!< the whole m × n fabric with free edges (relaxFree): its edges curl
 };
 
 //! A physical relaxation Fabric has done, carried in its spec so that a Fabric built from a copy
@@ -148,7 +149,10 @@ class Fabric {
   //! largest of the yarns' diameters; its NumericalError, with the best clearance, passes), or by
   //! relaxPhysical in physical mode and for clear on other patterns: then loop() holds the relaxed
   //! W (repeat width / columns) and C, and H and T scaled by the relaxed yarns' y and z extent,
-  //! and every path is the relaxed one (NumericalError when it does not converge).
+  //! and every path is the relaxed one (NumericalError when it does not converge). With
+  //! --boundary free, relaxFree relaxes the whole m × n fabric instead: the repeat is then the
+  //! whole fabric (pattern() the chart tiled to m × n), loop() the periodic repeat's relaxed loop
+  //! it started from (its C places the courses), and every course its own relaxed path.
   explicit Fabric(FabricSpec spec);
 
   [[nodiscard]] const FabricSpec& spec() const noexcept { return spec_; }
@@ -161,8 +165,11 @@ class Fabric {
   [[nodiscard]] const StitchPattern& pattern() const noexcept { return pattern_; }
   //! True for plain jersey: one loop shape, one yarn a course.
   [[nodiscard]] bool isJersey() const noexcept {
-    return !spec_.twoLayer && !spec_.loopMoves && pattern_.isJersey();
+    return !spec_.twoLayer && !spec_.loopMoves && !free_ && pattern_.isJersey();
   }
+  //! True when the whole fabric was relaxed with free edges (--boundary free): its repeat is then
+  //! the whole fabric, every loop its own shape.
+  [[nodiscard]] bool hasFreeEdges() const noexcept { return free_ != nullptr; }
   //! True for a two-layer knitout fabric: every course is one yarn through all its loops, a
   //! closed curve for a round of a tube, and its repeat is the whole body.
   [[nodiscard]] bool isTwoLayer() const noexcept { return spec_.twoLayer != nullptr; }
@@ -213,6 +220,9 @@ class Fabric {
   [[nodiscard]] const std::optional<PhysicalRelaxation>& physicalRelaxation() const noexcept {
     return physical_;
   }
+  //! What relaxFree did, when the fabric was relaxed with free edges; null otherwise. Its repeat
+  //! field is the periodic relaxation it started from.
+  [[nodiscard]] const FreeRelaxation* freeRelaxation() const noexcept { return free_.get(); }
   //! What relaxLoop did, when spec().relax in clear mode on jersey; empty otherwise.
   [[nodiscard]] const std::optional<RelaxationReport>& relaxation() const noexcept {
     return relaxation_;
@@ -221,12 +231,14 @@ class Fabric {
  private:
   void checkCell(int course, int wale) const;
   void relaxPhysically();
+  void relaxFreely();
   void requireJersey() const;
 
   FabricSpec spec_;
   StitchPattern pattern_;
   std::optional<RelaxationReport> relaxation_;
   std::optional<PhysicalRelaxation> physical_;
+  std::shared_ptr<const FreeRelaxation> free_;
   std::vector<Yarn> yarns_;
   int stripeCycle_ = 1;  // plain courses: course i knits yarns_[i mod stripeCycle_]
   std::vector<std::vector<CoursePath>> paths_;  // [repeat course][slot]

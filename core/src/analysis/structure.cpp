@@ -193,8 +193,11 @@ Clearance patternClearance(const Fabric& fabric) {
       for (long c = 0; c < columns; ++c) {
         const Piece a = piece(r, sa, c);
         for (long k = r - courseReach; k <= r + courseReach; ++k) {
+          // A fabric with free edges is its own repeat and has nothing beyond its edges.
+          if (fabric.hasFreeEdges() && (k < 0 || k >= rows)) continue;
           for (int sb = 0; sb < slotsOf(k); ++sb) {
             for (long e = c - waleReach; e <= c + waleReach; ++e) {
+              if (fabric.hasFreeEdges() && (e < 0 || e >= columns)) continue;
               const bool sameYarn = k == r && sb == sa;
               if (sameYarn && e < c) continue;  // each same-yarn pair once
               const Piece b = piece(k, sb, e);

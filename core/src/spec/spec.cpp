@@ -66,7 +66,8 @@ constexpr std::array kKeys = {
             "and course spacing; false: not at all"},
     SpecKey{"boundary", "--boundary", "", SpecValueKind::Text,
             "the physical relaxation's boundary: periodic (the repeat tiles the fabric, the "
-            "default); free (the whole fabric with free edges) is not implemented yet"},
+            "default); free (the whole m × n fabric with free edges, which curl; 2 × 2 to 4096 "
+            "loops, minutes past 8 × 8)"},
     // The stitch stage (stitch_keys.cpp parses these).
     SpecKey{"pattern", "--pattern", "", SpecValueKind::Text,
             "stitch pattern: jersey, reverse-jersey, rib-1x1, rib-2x2, garter, seed, single-pique, "
