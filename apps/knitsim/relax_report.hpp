@@ -32,6 +32,7 @@ class RelaxReport {
   void update(const RelaxProgress& p) {
     const std::lock_guard lock(mutex_);
     latest_ = p;
+    latestAt_ = std::chrono::steady_clock::now();
     if (!verbose_) return;
     erase();
     std::fprintf(stderr,
@@ -53,18 +54,24 @@ class RelaxReport {
 
   void tick() {
     const std::lock_guard lock(mutex_);
-    if (!latest_ || latest_->seconds < 1.0) return;
+    if (!latest_) return;
+    // The time goes on between reports (a free relaxation's rounds take minutes): the report's
+    // seconds plus those since it came.
+    const double seconds =
+        latest_->seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - latestAt_).count();
+    if (seconds < 1.0) return;
     const RelaxProgress& p = *latest_;
     erase();
     width_ = std::fprintf(stderr, "\rrelaxing (%s): stage %d%s, radius %.0f %% of d, %d iterations, %.0f s",
                           p.method.c_str(), p.stage, p.finalStage ? " (final)" : "",
-                          100.0 * p.radiusFraction, p.iterations, p.seconds);
+                          100.0 * p.radiusFraction, p.iterations, seconds);
     std::fflush(stderr);
   }
 
   bool verbose_;
   std::mutex mutex_;  // latest_ and the terminal line, shared by the ticker and the relaxation
   std::optional<RelaxProgress> latest_;
+  std::chrono::steady_clock::time_point latestAt_;  // when latest_ came
   int width_ = 0;  // of the terminal line drawn, 0 when none is
   TerminalTicker ticker_;
   ScopedRelaxProgress scope_;  // last: opened once the rest is ready, closed first
