@@ -4,6 +4,8 @@
 // Seed under --relax=physical, its repeat and tiled to 4 × 4; seed and single pique tiled to
 // 4 × 4 cells as a bare --relax runs them (a feasible state accepted where the gradient test
 // fails; the counters say which).
+// Free edges (relaxFree): a held jersey of 4 × 4, 8 × 8 and 16 × 16 loops relaxed to rest, the
+// repeat's periodic relaxation included (the target: 16 × 16 in under 2 minutes).
 
 #include <benchmark/benchmark.h>
 
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "knitsim/errors.hpp"
+#include "knitsim/mechanics/free_boundary.hpp"
 #include "knitsim/mechanics/physical.hpp"
 #include "knitsim/stitch/chart.hpp"
 
@@ -77,5 +80,25 @@ void BM_RelaxPique4x4(benchmark::State& state) {
   relax(state, chartFromRows({"TKTK", "KKKK", "KTKT", "KKKK"}), true, 8);
 }
 BENCHMARK(BM_RelaxPique4x4)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+// A held jersey of n × n loops relaxed with free edges (the defaults: LBFGS, then Newton); the
+// counters say how many iterations of each, whether it converged and its own wall time.
+void BM_RelaxFree(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const LoopParameters loop;
+  const StitchPattern jersey(builtinPattern("jersey"));
+  FreeRelaxOptions options;
+  options.throwOnFailure = false;  // a run that does not converge is a figure too
+  for (auto _ : state) {
+    const FreeRelaxation r = relaxFree(jersey, loop, loop.yarnDiameter, std::nullopt, n, n, options);
+    state.counters["loops"] = n * n;
+    state.counters["variables"] = r.variables;
+    state.counters["iterations"] = r.iterations;
+    state.counters["converged"] = r.converged ? 1.0 : 0.0;
+    state.counters["gradient_rms"] = r.gradientRms;
+    state.counters["seconds"] = r.seconds;
+  }
+}
+BENCHMARK(BM_RelaxFree)->Arg(4)->Arg(8)->Arg(16)->ArgName("n")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace

@@ -140,6 +140,7 @@ class FreeEnergy {
   double selfExclusion = 0.0;
   int threads = 1;
   int variables = 0;
+  double skin = 0.0;  // of the contact's candidate list (contactCandidates), units of L
 
   // Parameters of the current objective.
   double floor = 0.0, activation = 0.0, stiffness = 0.0, penalty = 0.0, speedStiffness = 0.0;
@@ -274,6 +275,24 @@ class FreeEnergy {
     });
   }
 
+  // The contact's candidate pairs at positions(): every pair within activation + skin of the
+  // positions the list was built at, kept while no sample has moved half the skin from there (a
+  // pair within the activation now was within activation + skin then), in pairs()'s order, so
+  // that the pairs within the activation, taken from it in order, are pairs()'s. A step moves
+  // no control point further than 0.3 of the floor (the step guard), so the list lasts several
+  // iterations far from rest and most of them near it, saving the grid's rebuild.
+  const std::array<std::vector<std::array<int, 2>>, 2>& contactCandidates() {
+    bool rebuild = listCutoff_ != activation || listAt_.size() != P_.size();
+    const double limit = 0.25 * skin * skin;  // (skin / 2)²
+    for (size_t i = 0; i < P_.size() && !rebuild; ++i) rebuild = (P_[i] - listAt_[i]).squaredNorm() > limit;
+    if (rebuild) {
+      pairs(activation + skin, listed_);
+      listAt_ = P_;
+      listCutoff_ = activation;
+    }
+    return listed_;
+  }
+
   // E and its gradient g; +infinity when a contact pair is at or inside the floor.
   double evaluate(const VecX& x, VecX& g, Terms* terms = nullptr) {
     g.setZero(x.size());
@@ -284,9 +303,9 @@ class FreeEnergy {
     F2_.assign(n, V3::Zero());
     Terms t;
     // Contact.
-    std::array<std::vector<std::array<int, 2>>, 2> found;
-    if (activation > 0.0) pairs(activation, found);
-    const double width = activation - floor;
+    static const std::array<std::vector<std::array<int, 2>>, 2> none;
+    const auto& found = activation > 0.0 ? contactCandidates() : none;
+    const double width = activation - floor, cut2 = activation * activation;
     std::array<double, 2> ec{0.0, 0.0};
     std::array<bool, 2> inside{false, false};
     std::array<std::vector<V3>, 2> force;
@@ -296,6 +315,7 @@ class FreeEnergy {
       double e = 0.0;
       for (const auto& q : found[idx(part)]) {
         const V3 d = P_[idx(q[0])] - P_[idx(q[1])];
+        if (d.squaredNorm() >= cut2) continue;  // a candidate out of reach (as pairs() leaves it)
         const double r = d.norm();
         const double s = (r - floor) / width;
         if (!(s > 0.0)) {
@@ -411,7 +431,13 @@ class FreeEnergy {
   // the length term's rank-one part per cell, the contact pairs, welds and ropes analytically.
   // project: each term's block made positive semi-definite (its negative eigenvalues zeroed), so
   // that their sum is and Newton's steps descend.
-  void hessian(const VecX& x, std::vector<Eigen::Triplet<double>>& out, bool project = false) {
+  //
+  // augment: the rank-one parts as a bordered system instead (the factorisation's form), one
+  // more variable a cell, variables + c for cell c: [H, ∇ℓ_c; ∇ℓ_cᵀ, -L_c²/μ], whose Schur
+  // complement on the control points is the Hessian and whose LDLᵀ has as little fill as the
+  // Hessian without them (their dense 57 × 57 blocks doubled the fill and the AMD analysis);
+  // and an explicit zero on every control point's diagonal, for the shift.
+  void hessian(const VecX& x, std::vector<Eigen::Triplet<double>>& out, bool project = false, bool augment = false) {
     out.clear();
     positions(x);
     const size_t n = samples.size();
@@ -466,6 +492,8 @@ class FreeEnergy {
               s.b2[idx(k)] * s.b1[idx(l)] * h.block<3, 3>(3, 0) + s.b2[idx(k)] * s.b2[idx(l)] * h.block<3, 3>(3, 3);
     }
     flush();
+    if (augment)
+      for (int i = 0; i < variables; ++i) out.emplace_back(i, i, 0.0);
     // The length term's rank-one part: μ / L_c² ∇ℓ_c ∇ℓ_cᵀ (a cell's control points are a run).
     {
       std::vector<int> lo(idx(targets.size()), std::numeric_limits<int>::max()), hi(idx(targets.size()), -1);
@@ -480,8 +508,17 @@ class FreeEnergy {
         for (int k = 0; k < 4; ++k) grad[idx(s.cell)].segment<3>(s.base - lo[idx(s.cell)] + 3 * k) += s.b1[idx(k)] * t;
       }
       for (size_t c = 0; c < grad.size(); ++c) {
-        if (grad[c].size() == 0) continue;
         const double k = penalty / (targets[static_cast<Eigen::Index>(c)] * targets[static_cast<Eigen::Index>(c)]);
+        if (augment) {
+          const int a = variables + static_cast<int>(c);
+          out.emplace_back(a, a, -1.0 / k);
+          for (Eigen::Index i = 0; i < grad[c].size(); ++i) {
+            out.emplace_back(lo[c] + static_cast<int>(i), a, grad[c][i]);
+            out.emplace_back(a, lo[c] + static_cast<int>(i), grad[c][i]);
+          }
+          continue;
+        }
+        if (grad[c].size() == 0) continue;
         for (Eigen::Index i = 0; i < grad[c].size(); ++i)
           for (Eigen::Index j = 0; j < grad[c].size(); ++j) {
             const double v = k * grad[c][i] * grad[c][j];
@@ -507,12 +544,12 @@ class FreeEnergy {
         }
     };
     if (activation > 0.0) {
-      std::array<std::vector<std::array<int, 2>>, 2> found;
-      pairs(activation, found);
-      const double width = activation - floor;
+      const auto& found = contactCandidates();
+      const double width = activation - floor, cut2 = activation * activation;
       for (const auto& half : found)
         for (const auto& q : half) {
           const V3 d = P_[idx(q[0])] - P_[idx(q[1])];
+          if (d.squaredNorm() >= cut2) continue;
           const double r = d.norm(), s = (r - floor) / width;
           if (!(s > 0.0) || s >= 1.0) continue;
           const double d1 = stiffness / width * (2.0 * (1.0 - s) * std::log(s) - (1.0 - s) * (1.0 - s) / s);
@@ -639,6 +676,9 @@ class FreeEnergy {
  private:
   std::vector<V3> P_, A_, B_, F0_, F1_, F2_;
   std::vector<int> head_, cellOf_, order_, fill_;
+  std::array<std::vector<std::array<int, 2>>, 2> listed_;  // contactCandidates()'s
+  std::vector<V3> listAt_;                                  // the positions it was built at
+  double listCutoff_ = -1.0;                                // the activation it was built for
 };
 
 // A holding yarn (see the header comment): an open yarn through the edge loops of `course`, the
@@ -998,36 +1038,87 @@ int minimize(Objective& f, VecX& x, int iterations, double tolerance) {
 // λ raised until the LDLᵀ factorisation is positive definite and a step lowers the energy,
 // lowered after full steps). Each step is cut to the step guard and backtracked until the energy
 // falls enough (Armijo). Returns the iterations taken; x is left at the last accepted point.
-int newton(Objective& f, VecX& x, int iterations, double tolerance, double& damping) {
+//
+// The factorisation is kept for `refresh` iterations (1: a new one every iteration, plain damped
+// Newton) and the steps between are quasi-Newton: LBFGS's two-loop recursion on the last
+// `memory` steps with the factorised H + λI as its initial inverse Hessian. The projected
+// Hessian converges only linearly near rest (it is not the exact one), so an iteration on a kept
+// factorisation, a solve and an energy evaluation or two, gets about as far as a fresh one at a
+// tenth or less of the cost; the secant pairs add the curvature the projection dropped. λ is
+// judged by the Newton steps only (the first on each factorisation). H is factorised in its
+// bordered form (FreeEnergy::hessian's augment), the cells' rank-one blocks as one more row a
+// cell: H + λI is positive definite when the LDLᵀ has a positive pivot per control-point
+// variable and a negative one per cell (Sylvester's law of inertia on the bordered matrix, whose
+// Schur complement it is).
+int newton(Objective& f, VecX& x, int iterations, double tolerance, double& damping, int refresh = 1,
+           int memory = 0) {
   damping = std::max(damping, 1e-8);
+  refresh = std::max(refresh, 1);
+  memory = std::max(memory, 0);
   FreeEnergy& energy = f.energy;
   VecX g;
   f.reference.resize(0);
   double e = f(x, g);
   if (!std::isfinite(e)) return 0;
   std::vector<Eigen::Triplet<double>> triplets;
-  Eigen::SparseMatrix<double> H(x.size(), x.size());
+  const Eigen::Index n = x.size(), cells = energy.targets.size(), size = n + cells;
+  Eigen::SparseMatrix<double> H(size, size);
+  std::vector<double*> diagonal;  // the control points' diagonal entries in H
+  VecX diagonal0;                 // their values without the shift
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
-  Eigen::SparseMatrix<double> I(x.size(), x.size());
-  I.setIdentity();
+  std::vector<VecX> S, Y;  // the quasi-Newton pairs on this factorisation, oldest first
+  std::vector<double> rho;
+  int age = refresh;       // iterations on the current factorisation
+  int assembledAt = -1;    // the iteration whose x H was assembled at
   int taken = 0;
+  const auto forget = [&] { S.clear(), Y.clear(), rho.clear(); };
   while (taken < iterations && g.norm() > tolerance) {
     ++taken;
-    energy.hessian(x, triplets, true);
-    H.setFromTriplets(triplets.begin(), triplets.end());
     bool stepped = false;
     for (int attempt = 0; attempt < 30 && !stepped; ++attempt) {
-      solver.compute(H + damping * I);
-      const bool definite = solver.info() == Eigen::Success && (solver.vectorD().array() > 0.0).all();
-      const VecX p = definite ? VecX(-solver.solve(g)) : VecX();
-      const double slope = definite ? g.dot(p) : 0.0;
-      if (!definite || !p.allFinite() || !(slope < 0.0)) {
-        damping *= 10.0;
+      if (age >= refresh) {
+        if (assembledAt != taken) {
+          energy.hessian(x, triplets, true, true);
+          H.setFromTriplets(triplets.begin(), triplets.end());
+          // The pattern (the contact pairs') analysed once an assembly, factorised for each λ.
+          solver.analyzePattern(H);
+          diagonal.resize(idx(n));
+          diagonal0.resize(n);
+          for (Eigen::Index i = 0; i < n; ++i) diagonal[idx(i)] = &H.coeffRef(i, i), diagonal0[i] = H.coeff(i, i);
+          assembledAt = taken;
+        }
+        for (Eigen::Index i = 0; i < n; ++i) *diagonal[idx(i)] = diagonal0[i] + damping;
+        solver.factorize(H);
+        forget();
+        const VecX D = solver.vectorD();
+        if (solver.info() != Eigen::Success || !D.allFinite() || (D.array() > 0.0).count() != n ||
+            (D.array() < 0.0).count() != cells) {
+          damping *= 10.0;
+          continue;
+        }
+        age = 0;
+      }
+      // The two-loop recursion, the factorisation as the initial inverse Hessian.
+      VecX q = g;
+      std::vector<double> alpha(S.size());
+      for (size_t i = S.size(); i-- > 0;) alpha[i] = rho[i] * S[i].dot(q), q -= alpha[i] * Y[i];
+      VecX rhs = VecX::Zero(size);
+      rhs.head(n) = q;
+      VecX p = solver.solve(rhs).head(n);
+      for (size_t i = 0; i < S.size(); ++i) p += (alpha[i] - rho[i] * Y[i].dot(p)) * S[i];
+      p = -p;
+      const bool fresh = age == 0 && S.empty();  // the factorisation's own Newton step
+      const double slope = g.dot(p);
+      if (!p.allFinite() || !(slope < 0.0)) {
+        // Not a descent direction: a fresh factorisation, at a larger shift if this was one.
+        if (fresh) damping *= 10.0;
+        age = refresh;
         continue;
       }
       double t = std::min(1.0, 0.95 * f.maxMove / p.cwiseAbs().maxCoeff());
       const double guarded = t;
       VecX gt;
+      const VecX x0 = x, g0 = g;
       for (int h = 0; h < 12 && !stepped; ++h, t *= 0.5) {
         const VecX trial = x + t * p;
         f.reference.resize(0);
@@ -1035,12 +1126,23 @@ int newton(Objective& f, VecX& x, int iterations, double tolerance, double& damp
         if (std::isfinite(et) && et <= e + 1e-4 * t * slope) x = trial, e = et, g = gt, stepped = true;
       }
       if (!stepped) {
-        damping *= 10.0;
+        // A kept factorisation (or its pairs) that failed: a fresh one at the same shift first.
+        if (fresh) damping *= 10.0;
+        age = refresh;
         continue;
       }
       t *= 2.0;  // the step taken
-      // A full step: trust the model more; one the line search cut: less.
-      damping = t == 1.0 ? std::max(damping / 4.0, 1e-8) : t == guarded ? damping : damping * 2.0;
+      // A full Newton step: trust the model more; one the line search cut: less.
+      if (fresh) damping = t == 1.0 ? std::max(damping / 4.0, 1e-8) : t == guarded ? damping : damping * 2.0;
+      ++age;
+      if (memory > 0) {
+        VecX sk = x - x0, yk = g - g0;
+        const double sy = sk.dot(yk);
+        if (sy > 1e-12 * sk.norm() * yk.norm()) {  // a pair of positive curvature only
+          if (static_cast<int>(S.size()) == memory) S.erase(S.begin()), Y.erase(Y.begin()), rho.erase(rho.begin());
+          S.push_back(std::move(sk)), Y.push_back(std::move(yk)), rho.push_back(1.0 / sy);
+        }
+      }
     }
     if (!stepped) break;
   }
@@ -1242,6 +1344,7 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
       targets[idx(y.firstCell + j)] = repeatTargets[idx(repeatYarn[idx(&y - energy.yarns.data())])][idx(j % cols)];
   energy.targets = Eigen::Map<const VecX>(targets.data(), static_cast<Eigen::Index>(targets.size()));
   energy.selfExclusion = 3.0 * d;
+  energy.skin = 0.5 * d;
   // Selvedges: course i's yarn ends on the right for even i, on the left for odd i, and turns
   // there into course i + 1's yarn of the same slot.
   for (size_t a = 0; a < energy.yarns.size(); ++a)
@@ -1373,6 +1476,14 @@ Eigen::SparseMatrix<double> FreeFabricEnergy::hessian(const Eigen::VectorXd& x, 
   h.setFromTriplets(state_->triplets.begin(), state_->triplets.end());
   return h;
 }
+Eigen::SparseMatrix<double> FreeFabricEnergy::borderedHessian(const Eigen::VectorXd& x) {
+  state_->energy.hessian(x, state_->triplets, true, true);
+  const Eigen::Index size = x.size() + state_->energy.targets.size();
+  Eigen::SparseMatrix<double> h(size, size);
+  h.setFromTriplets(state_->triplets.begin(), state_->triplets.end());
+  return h;
+}
+int FreeFabricEnergy::cellCount() const noexcept { return static_cast<int>(state_->energy.targets.size()); }
 Eigen::VectorXd FreeFabricEnergy::stretch(const Eigen::VectorXd& x) { return state_->energy.stretch(x); }
 double FreeFabricEnergy::clearance(const Eigen::VectorXd& x) { return state_->energy.clearance(x, 2.0 * state_->d); }
 
@@ -1436,13 +1547,17 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
   // each; Newton then settles the state, which LBFGS does not.
   int lbfgsIterations = 0;
   while (iterations < options.maxIterations) {
-    const int budget = std::min(options.maxIterations - iterations, 2000);
     const bool useNewton = options.newton && lbfgsIterations >= options.lbfgsFirst;
-    const int done = useNewton ? newton(f, x, budget, 0.5 * accept * sqrtN, damping)
+    int budget = std::min(options.maxIterations - iterations, 2000);
+    // LBFGS hands over after lbfgsFirst iterations exactly, not at the end of a round.
+    if (!useNewton && options.newton) budget = std::min(budget, options.lbfgsFirst - lbfgsIterations);
+    const int done = useNewton ? newton(f, x, budget, 0.5 * accept * sqrtN, damping, options.newtonRefresh,
+                                        options.newtonMemory)
                                : minimize(f, x, budget, 0.5 * accept * sqrtN);
     iterations += done;
     if (!useNewton) lbfgsIterations += done;
     ++report.rounds;
+    const double before = lastEnergy;
     const double e = energy.evaluate(x, g);
     gradientRms = rms(g);
     // Rounds that no longer lower the energy (the line searches fail at once) end the search.
@@ -1455,8 +1570,12 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
                          .maxIterations = options.maxIterations, .energy = f.bestEnergy,
                          .gradientNorm = gradientRms, .gradientTolerance = accept,
                          .maxStretch = worst, .seconds = elapsed()});
-    // LBFGS that no longer lowers the energy hands over to Newton at once.
-    if (!useNewton && options.newton && stalled > 0) lbfgsIterations = options.lbfgsFirst, stalled = 0;
+    // LBFGS that no longer lowers the energy hands over to Newton at once, and so does LBFGS
+    // whose round lowered it by less than lbfgsHandover of it: far from rest its iterations are
+    // a twentieth of a quasi-Newton one's and get about as far, near rest it crawls.
+    if (!useNewton && options.newton &&
+        (stalled > 0 || (done == budget && before - e < options.lbfgsHandover * std::abs(before))))
+      lbfgsIterations = options.lbfgsFirst, stalled = 0;
     if (stalled >= 3) break;
     if (gradientRms > accept) continue;  // the round ran out of iterations: go on
     if (worst < options.maxStretch) break;

@@ -130,14 +130,24 @@ struct FreeRelaxOptions {
   //! Converged: RMS gradient per variable at most this times 1 + the start's bending energy
   //! per knit cell.
   double gradientTolerance = 1e-4;
-  int maxIterations = 20000;      //!< LBFGS iterations over every round
-  int threads = 2;                //!< worker threads of an energy evaluation (1 or 2)
+  int maxIterations = 50000;      //!< solver iterations over every round
+  int threads = 1;                //!< worker threads of an energy evaluation (1 or 2)
   bool holding = true;            //!< a cast-on and a bind-off yarn hold the bottom and top
   double speedStiffness = 1e4;    //!< of the parameter-speed term (the first penalty, EI/L)
   //! Damped Newton on the sparse Hessian (true) or LBFGS only (false).
   bool newton = true;
-  //! With newton: LBFGS iterations first (far from rest they cost a thirtieth of Newton's).
-  int lbfgsFirst = 6000;
+  //! With newton: LBFGS iterations first, at most (far from rest they cost a twentieth of a
+  //! quasi-Newton iteration and get about as far).
+  int lbfgsFirst = 30000;
+  //! With newton: LBFGS hands over after a round (2 000 iterations) that lowered the energy by
+  //! less than this fraction of it (0: after lbfgsFirst iterations only).
+  double lbfgsHandover = 5e-3;
+  //! With newton: the Hessian assembled and factorised every this many iterations (and after a
+  //! step on a kept one fails); between, the steps are quasi-Newton on that factorisation (1:
+  //! plain damped Newton).
+  int newtonRefresh = 80;
+  //! With newton: quasi-Newton pairs kept on a factorisation (0: its Newton step only, reused).
+  int newtonMemory = 40;
   //! False: a run that does not converge returns its state (converged false) instead of throwing.
   bool throwOnFailure = true;
 };
@@ -223,6 +233,13 @@ class FreeFabricEnergy {
   //! The Hessian of E at x (sparse, symmetric). projected: every term's block with its negative
   //! eigenvalues zeroed (positive semi-definite), as the Newton solver uses it.
   [[nodiscard]] Eigen::SparseMatrix<double> hessian(const Eigen::VectorXd& x, bool projected = false);
+  //! The projected Hessian as the Newton solver factorises it: bordered, each cell's rank-one
+  //! length block μ/L_c² ∇ℓ_c ∇ℓ_cᵀ as a row and column of its own (variables() + c, for cell c:
+  //! ∇ℓ_c, and -L_c²/μ on the diagonal), so that the Schur complement on the first variables()
+  //! is hessian(x, true).
+  [[nodiscard]] Eigen::SparseMatrix<double> borderedHessian(const Eigen::VectorXd& x);
+  //! The number of cells (of the courses and the holding yarns): borderedHessian's extra rows.
+  [[nodiscard]] int cellCount() const noexcept;
   //! The smallest centreline distance between yarns (refined on the curves), in units of L.
   [[nodiscard]] double clearance(const Eigen::VectorXd& x);
   //! Relative length error of every cell, yarn by yarn.
