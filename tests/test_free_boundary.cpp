@@ -1,13 +1,15 @@
 // The free-edge fabric's energy (knitsim/mechanics/free_boundary.hpp): its gradient against
 // finite differences, the tiled start being the relaxed repeat (every cell's length the repeat's,
-// the interior at rest where only the edges have forces), the same energy on one thread or two,
-// the cast-on and bind-off yarns enclosed by every edge loop and starting clear of the fabric,
-// and the sizes relaxFree refuses.
+// the interior at rest where only the edges have forces), the same energy on one thread or two
+// and with the contact's kept candidate list as with a fresh search, the bordered Hessian the
+// Newton solver factorises, the cast-on and bind-off yarns enclosed by every edge loop and
+// starting clear of the fabric, and the sizes relaxFree refuses.
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <Eigen/SparseCholesky>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -106,6 +108,82 @@ TEST(FreeBoundary, HessianMatchesFiniteDifferencesOfTheGradient) {
       EXPECT_NEAR(u.dot(analytic), v.dot(hu), 1e-9 * (1.0 + analytic.norm())) << "symmetry, " << trial;
       const VectorXd hpv = hp * v;
       EXPECT_GE(v.dot(hpv), -1e-9 * hpv.norm()) << "direction " << trial;
+    }
+  }
+}
+
+// The Newton solver factorises the projected Hessian in bordered form (a row and column per
+// cell for its rank-one length block): solving the bordered system, shifted by λ on the control
+// points, with a random right-hand side padded with zeros gives the x of (H + λI) x = r for the
+// projected Hessian H (rib with selvedge ropes, jersey with its holding yarns; off the start).
+TEST(FreeBoundary, BorderedHessianSolvesAsTheProjectedHessian) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a repeat: the optimised build only";
+  const LoopParameters loop;
+  for (const auto& [name, holding] : {std::pair{"rib-1x1", false}, std::pair{"jersey", true}}) {
+    SCOPED_TRACE(name);
+    const StitchPattern pattern(builtinPattern(name));
+    mechanics::FreeFabricEnergy energy(pattern, loop, loop.yarnDiameter, repeatOf(name), 3, 4, 4,
+                                       1e-3, 0.04, 1, holding);
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+    VectorXd x = energy.startVariables();
+    for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 5e-6 * jitter(rng);
+    const Eigen::Index n = x.size(), cells = energy.cellCount();
+    Eigen::SparseMatrix<double> bordered = energy.borderedHessian(x);
+    ASSERT_EQ(bordered.rows(), n + cells);
+    const Eigen::SparseMatrix<double> h = energy.hessian(x, true);
+    for (const double shift : {1e-6, 1.0}) {
+      Eigen::SparseMatrix<double> shifted = bordered, identity(n, n);
+      for (Eigen::Index i = 0; i < n; ++i) shifted.coeffRef(i, i) += shift;
+      identity.setIdentity();
+      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(shifted);
+      ASSERT_EQ(solver.info(), Eigen::Success) << "shift " << shift;
+      // Inertia: a positive pivot per control-point variable, a negative one per cell.
+      const VectorXd d = solver.vectorD();
+      EXPECT_EQ((d.array() > 0.0).count(), n) << "shift " << shift;
+      EXPECT_EQ((d.array() < 0.0).count(), cells) << "shift " << shift;
+      VectorXd r(n);
+      for (Eigen::Index i = 0; i < n; ++i) r[i] = jitter(rng);
+      VectorXd rhs = VectorXd::Zero(n + cells);
+      rhs.head(n) = r;
+      const VectorXd sol = solver.solve(rhs).head(n);
+      // Backward error: at the small shift the six rigid motions make the system ill-conditioned.
+      const VectorXd residual = (h + shift * identity) * sol - r;
+      EXPECT_LT(residual.norm(), 1e-12 * (h.norm() * sol.norm() + r.norm()))
+          << "shift " << shift << ", |x| " << sol.norm() << ", |H| " << h.norm();
+    }
+  }
+}
+
+// The contact's candidate list (kept while no sample moved half its skin) finds what a fresh
+// search finds: after evaluations elsewhere, the energy and gradient at random states near the
+// start, by less and by more than the skin, are those of a new energy (a fresh list) there.
+TEST(FreeBoundary, KeptContactListGivesTheFreshEnergy) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a repeat: the optimised build only";
+  const LoopParameters loop;
+  const StitchPattern jersey(builtinPattern("jersey"));
+  mechanics::FreeFabricEnergy kept(jersey, loop, loop.yarnDiameter, repeatOf("jersey"), 3, 4, 4,
+                                   1e-3, 0.04, 1);
+  const VectorXd start = kept.startVariables();
+  const double d = loop.yarnDiameter / repeatOf("jersey").stitchLength;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  VectorXd g;
+  ASSERT_TRUE(std::isfinite(kept.evaluate(start, g)));
+  for (int trial = 0; trial < 8; ++trial) {
+    // Moves of up to 0.02 to 0.6 yarn diameters per coordinate: some within the skin, some not.
+    const double scale = (trial % 4 == 3 ? 0.6 : 0.02 * (trial % 4 + 1)) * d;
+    VectorXd x = start;
+    for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += scale * unit(rng);
+    mechanics::FreeFabricEnergy fresh(jersey, loop, loop.yarnDiameter, repeatOf("jersey"), 3, 4, 4,
+                                      1e-3, 0.04, 1);
+    VectorXd gk, gf;
+    const double ek = kept.evaluate(x, gk), ef = fresh.evaluate(x, gf);
+    if (std::isfinite(ef)) {
+      EXPECT_EQ(ek, ef) << "trial " << trial << ", moves up to " << scale / d << " d";
+      EXPECT_EQ((gk - gf).cwiseAbs().maxCoeff(), 0.0) << "trial " << trial;
+    } else {
+      EXPECT_FALSE(std::isfinite(ek)) << "trial " << trial << ": the fresh search finds a pair inside";
     }
   }
 }
