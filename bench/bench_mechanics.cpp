@@ -94,6 +94,7 @@ void BM_RelaxFree(benchmark::State& state) {
     state.counters["loops"] = n * n;
     state.counters["variables"] = r.variables;
     state.counters["iterations"] = r.iterations;
+    state.counters["newton_iterations"] = r.newtonIterations;
     state.counters["converged"] = r.converged ? 1.0 : 0.0;
     state.counters["gradient_rms"] = r.gradientRms;
     state.counters["seconds"] = r.seconds;

@@ -1556,6 +1556,7 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
                                : minimize(f, x, budget, 0.5 * accept * sqrtN);
     iterations += done;
     if (!useNewton) lbfgsIterations += done;
+    else report.newtonIterations += done;
     ++report.rounds;
     const double before = lastEnergy;
     const double e = energy.evaluate(x, g);
@@ -1690,6 +1691,7 @@ nlohmann::json freeRelaxationToJson(const FreeRelaxation& r) {
                         "of its length, the clearance within 2 % of the yarn diameter"},
       {"variables", r.variables},
       {"iterations", r.iterations},
+      {"newton_iterations", r.newtonIterations},
       {"rounds", r.rounds},
       {"seconds", r.seconds},
       {"converged", r.converged},

@@ -179,6 +179,7 @@ struct FreeRelaxation {
   double gradientTolerance = 0.0;  //!< the RMS gradient a converged state is below
   int variables = 0;
   int iterations = 0;
+  int newtonIterations = 0;        //!< of iterations, the (quasi-)Newton solver's
   int rounds = 0;                  //!< augmented-Lagrangian rounds
   double seconds = 0.0;            //!< wall time, the periodic relaxation included
   bool converged = false;
