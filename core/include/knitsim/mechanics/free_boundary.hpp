@@ -30,16 +30,24 @@
 // and clear of them, as the converged repeat's do, and the contact barrier (with the step guard
 // below) keeps the yarns from passing through each other from there.
 //
-// The solver: FreeRelaxOptions::lbfgsFirst LBFGS iterations, then (FreeRelaxOptions::newton,
-// the default) damped Newton on the energy's sparse
+// The solver: LBFGS first, in rounds of 2 000 iterations, until a round lowers the energy by
+// less than FreeRelaxOptions::lbfgsHandover (0.5 %) of it (or lbfgsFirst iterations); then
+// (FreeRelaxOptions::newton, the default) damped Newton on the energy's sparse
 // Hessian (B-spline bands along each yarn, the contact pairs, welds and ropes), every term's block
 // made positive semi-definite (a sample's 6 × 6 block in (C', C'') by its eigenvalues, a contact
 // pair's sideways part dropped when it is negative), shifted by λI (Levenberg-Marquardt, which
 // also takes the six rigid motions of the free fabric, which cost nothing) and factorised by
-// LDLᵀ. LBFGS alone (newton false) crawls: at the tiled start and for thousands of iterations
-// the residual is the small difference of bending, contact and length forces of 30 (RMS) each;
-// but far from rest its iterations are cheap (2 ms against Newton's 75 on an 8 × 8) and get
-// about as far, so it goes first.
+// LDLᵀ in bordered form (each cell's rank-one length block as a row of its own, which halves
+// the fill). The factorisation is kept for FreeRelaxOptions::newtonRefresh (80) iterations, and
+// the steps on it are quasi-Newton (LBFGS's two-loop recursion on the last newtonMemory, 40,
+// steps with the factorisation as its initial inverse Hessian): the projected Hessian's full
+// steps converge only linearly anyway, and a step on a kept factorisation costs a solve and an
+// energy evaluation or two. LBFGS alone (newton false) crawls near rest: the residual is the
+// small difference of bending, contact and length forces of 30 (RMS) each; but far from rest
+// its iterations are cheap (0.7 ms against a quasi-Newton one's 8 on an 8 × 8) and get about
+// as far, so it goes first. The contact's pairs come from a candidate list (within the
+// activation and half a yarn diameter more), rebuilt from the spatial grid only when a sample
+// has moved a quarter of a diameter: the same pairs, in the same order, as a fresh search.
 // A trial step that moves any control point further than 0.3 of the contact floor is cut or
 // refused, so no step jumps one yarn across another.
 //
@@ -87,12 +95,13 @@
 // rib's knit and purl heads it runs into the fabric, and relaxFree throws NumericalError at the
 // start rather than start there (the contact floor would fall with it).
 //
-// Status (jersey, held, closed ends): a 4 × 4 and an 8 × 8 converge (6 379 and 6 674
-// iterations, 6 000 of them LBFGS; 18 and 75 s at load 4) rolled up, the side edges to the back
-// and the bottom to the face, the top's mean z about level with the centre; a 16 × 16 converges
-// in 19 minutes (7 782 iterations), rolled into a tube by its sides, against the 2 minutes
-// asked for; garter does not stay flat (it rolls up too). So Fabric still refuses
-// --boundary free (see docs/validation.md, "Free edges").
+// Status (jersey, held, closed ends): a 4 × 4, an 8 × 8 and a 16 × 16 converge (14 230,
+// 12 739 and 17 455 iterations, 14 000, 12 000 and 16 000 of them LBFGS; 3.4, 12 and 88 s wall,
+// 2.2, 8.0 and 59 s of CPU, at load 6 on the 2-core machine) rolled up, the side edges to the
+// back and the bottom to the face, the top's mean z about level with the centre (the 16 × 16
+// rolled by its sides towards a tube); the 2 minutes asked for a 16 × 16 are met. Garter does
+// not stay flat (it rolls up too), so Fabric still refuses --boundary free (see
+// docs/validation.md, "Free edges").
 
 // The curl, measured on the relaxed data points (mm), with z_col(j) the mean z of wale j's
 // points over all courses and z_row(i) the mean z of course i's points, and z_mid the mean of the
