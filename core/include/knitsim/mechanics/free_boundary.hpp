@@ -30,16 +30,24 @@
 // and clear of them, as the converged repeat's do, and the contact barrier (with the step guard
 // below) keeps the yarns from passing through each other from there.
 //
-// The solver: FreeRelaxOptions::lbfgsFirst LBFGS iterations, then (FreeRelaxOptions::newton,
-// the default) damped Newton on the energy's sparse
+// The solver: LBFGS first, in rounds of 2 000 iterations, until a round lowers the energy by
+// less than FreeRelaxOptions::lbfgsHandover (0.5 %) of it (or lbfgsFirst iterations); then
+// (FreeRelaxOptions::newton, the default) damped Newton on the energy's sparse
 // Hessian (B-spline bands along each yarn, the contact pairs, welds and ropes), every term's block
 // made positive semi-definite (a sample's 6 × 6 block in (C', C'') by its eigenvalues, a contact
 // pair's sideways part dropped when it is negative), shifted by λI (Levenberg-Marquardt, which
 // also takes the six rigid motions of the free fabric, which cost nothing) and factorised by
-// LDLᵀ. LBFGS alone (newton false) crawls: at the tiled start and for thousands of iterations
-// the residual is the small difference of bending, contact and length forces of 30 (RMS) each;
-// but far from rest its iterations are cheap (2 ms against Newton's 75 on an 8 × 8) and get
-// about as far, so it goes first.
+// LDLᵀ in bordered form (each cell's rank-one length block as a row of its own, which halves
+// the fill). The factorisation is kept for FreeRelaxOptions::newtonRefresh (80) iterations, and
+// the steps on it are quasi-Newton (LBFGS's two-loop recursion on the last newtonMemory, 40,
+// steps with the factorisation as its initial inverse Hessian): the projected Hessian's full
+// steps converge only linearly anyway, and a step on a kept factorisation costs a solve and an
+// energy evaluation or two. LBFGS alone (newton false) crawls near rest: the residual is the
+// small difference of bending, contact and length forces of 30 (RMS) each; but far from rest
+// its iterations are cheap (0.7 ms against a quasi-Newton one's 8 on an 8 × 8) and get about
+// as far, so it goes first. The contact's pairs come from a candidate list (within the
+// activation and half a yarn diameter more), rebuilt from the spatial grid only when a sample
+// has moved a quarter of a diameter: the same pairs, in the same order, as a fresh search.
 // A trial step that moves any control point further than 0.3 of the contact floor is cut or
 // refused, so no step jumps one yarn across another.
 //
@@ -87,12 +95,13 @@
 // rib's knit and purl heads it runs into the fabric, and relaxFree throws NumericalError at the
 // start rather than start there (the contact floor would fall with it).
 //
-// Status (jersey, held, closed ends): a 4 × 4 and an 8 × 8 converge (6 379 and 6 674
-// iterations, 6 000 of them LBFGS; 18 and 75 s at load 4) rolled up, the side edges to the back
-// and the bottom to the face, the top's mean z about level with the centre; a 16 × 16 converges
-// in 19 minutes (7 782 iterations), rolled into a tube by its sides, against the 2 minutes
-// asked for; garter does not stay flat (it rolls up too). So Fabric still refuses
-// --boundary free (see docs/validation.md, "Free edges").
+// Status (jersey, held, closed ends): a 4 × 4, an 8 × 8 and a 16 × 16 converge (14 230,
+// 12 739 and 17 455 iterations, 14 000, 12 000 and 16 000 of them LBFGS; 3.4, 12 and 88 s wall,
+// 2.2, 8.0 and 59 s of CPU, at load 6 on the 2-core machine) rolled up, the side edges to the
+// back and the bottom to the face, the top's mean z about level with the centre (the 16 × 16
+// rolled by its sides towards a tube); the 2 minutes asked for a 16 × 16 are met. Garter does
+// not stay flat (it rolls up too), so Fabric still refuses --boundary free (see
+// docs/validation.md, "Free edges").
 
 // The curl, measured on the relaxed data points (mm), with z_col(j) the mean z of wale j's
 // points over all courses and z_row(i) the mean z of course i's points, and z_mid the mean of the
@@ -130,14 +139,24 @@ struct FreeRelaxOptions {
   //! Converged: RMS gradient per variable at most this times 1 + the start's bending energy
   //! per knit cell.
   double gradientTolerance = 1e-4;
-  int maxIterations = 20000;      //!< LBFGS iterations over every round
-  int threads = 2;                //!< worker threads of an energy evaluation (1 or 2)
+  int maxIterations = 50000;      //!< solver iterations over every round
+  int threads = 1;                //!< worker threads of an energy evaluation (1 or 2)
   bool holding = true;            //!< a cast-on and a bind-off yarn hold the bottom and top
   double speedStiffness = 1e4;    //!< of the parameter-speed term (the first penalty, EI/L)
   //! Damped Newton on the sparse Hessian (true) or LBFGS only (false).
   bool newton = true;
-  //! With newton: LBFGS iterations first (far from rest they cost a thirtieth of Newton's).
-  int lbfgsFirst = 6000;
+  //! With newton: LBFGS iterations first, at most (far from rest they cost a twentieth of a
+  //! quasi-Newton iteration and get about as far).
+  int lbfgsFirst = 30000;
+  //! With newton: LBFGS hands over after a round (2 000 iterations) that lowered the energy by
+  //! less than this fraction of it (0: after lbfgsFirst iterations only).
+  double lbfgsHandover = 5e-3;
+  //! With newton: the Hessian assembled and factorised every this many iterations (and after a
+  //! step on a kept one fails); between, the steps are quasi-Newton on that factorisation (1:
+  //! plain damped Newton).
+  int newtonRefresh = 80;
+  //! With newton: quasi-Newton pairs kept on a factorisation (0: its Newton step only, reused).
+  int newtonMemory = 40;
   //! False: a run that does not converge returns its state (converged false) instead of throwing.
   bool throwOnFailure = true;
 };
@@ -169,6 +188,7 @@ struct FreeRelaxation {
   double gradientTolerance = 0.0;  //!< the RMS gradient a converged state is below
   int variables = 0;
   int iterations = 0;
+  int newtonIterations = 0;        //!< of iterations, the (quasi-)Newton solver's
   int rounds = 0;                  //!< augmented-Lagrangian rounds
   double seconds = 0.0;            //!< wall time, the periodic relaxation included
   bool converged = false;
@@ -223,6 +243,13 @@ class FreeFabricEnergy {
   //! The Hessian of E at x (sparse, symmetric). projected: every term's block with its negative
   //! eigenvalues zeroed (positive semi-definite), as the Newton solver uses it.
   [[nodiscard]] Eigen::SparseMatrix<double> hessian(const Eigen::VectorXd& x, bool projected = false);
+  //! The projected Hessian as the Newton solver factorises it: bordered, each cell's rank-one
+  //! length block μ/L_c² ∇ℓ_c ∇ℓ_cᵀ as a row and column of its own (variables() + c, for cell c:
+  //! ∇ℓ_c, and -L_c²/μ on the diagonal), so that the Schur complement on the first variables()
+  //! is hessian(x, true).
+  [[nodiscard]] Eigen::SparseMatrix<double> borderedHessian(const Eigen::VectorXd& x);
+  //! The number of cells (of the courses and the holding yarns): borderedHessian's extra rows.
+  [[nodiscard]] int cellCount() const noexcept;
   //! The smallest centreline distance between yarns (refined on the curves), in units of L.
   [[nodiscard]] double clearance(const Eigen::VectorXd& x);
   //! Relative length error of every cell, yarn by yarn.
