@@ -57,6 +57,7 @@ using test::testSeed;
 // (docs/knitout.md gives the measured figures).
 constexpr double kClearanceFraction = 0.3;
 constexpr double kCableClearanceFraction = 0.45;
+constexpr double kWideCableClearanceFraction = 0.3;
 
 const fs::path kData = fs::path(KNITSIM_SOURCE_DIR) / "tests" / "data" / "knitout";
 
@@ -77,8 +78,9 @@ Fabric knitoutFabric(const fs::path& program, FabricSpec spec = {}) {
 // What one swatch does: its needles f1..fn, its body courses, and before some courses a move.
 struct Cable {
   int course = 0;
-  int first = 1;          // needles first .. first + 3
-  bool leftFront = true;  // the left pair (moving right) is sent home first: it lies in front
+  int first = 1;          // needles first .. first + 2·width - 1
+  bool leftFront = true;  // the left group (moving right) is sent home first: it lies in front
+  int width = 2;          // loops in each group: 2 for a 2×2 cable, 3 for a 3×3, 4 for a 4×4
 };
 struct Decrease {
   int course = 0;
@@ -100,8 +102,8 @@ std::string describe(const Swatch& s) {
   std::ostringstream o;
   o << s.needles << " needles × " << s.courses << " courses;";
   for (const Cable& c : s.cables)
-    o << " cable before course " << c.course << " on f" << c.first << "..f" << c.first + 3
-      << (c.leftFront ? " (left pair in front)" : " (right pair in front)") << ";";
+    o << " " << c.width << "x" << c.width << " cable before course " << c.course << " on f" << c.first << "..f"
+      << c.first + 2 * c.width - 1 << (c.leftFront ? " (left group in front)" : " (right group in front)") << ";";
   for (const Decrease& d : s.decreases)
     o << (d.tuck ? " tuck and held loop moved" : " decrease") << " before course " << d.course << " f" << d.needle
       << " onto f" << d.needle + d.shift << (d.movedFirst ? " (moved loop first)" : " (moved loop on top)") << ";";
@@ -125,9 +127,14 @@ std::string programOf(const Swatch& s) {
   for (int c = 0; c < s.courses; ++c) {
     for (const Cable& cb : s.cables) {
       if (cb.course != c) continue;
-      for (int k = 0; k < 4; ++k) back(cb.first + k);
-      const auto right = [&] { home(cb.first, cb.first + 2), home(cb.first + 1, cb.first + 3); };
-      const auto left = [&] { home(cb.first + 2, cb.first), home(cb.first + 3, cb.first + 1); };
+      const int w = cb.width;
+      for (int k = 0; k < 2 * w; ++k) back(cb.first + k);
+      const auto right = [&] {
+        for (int k = 0; k < w; ++k) home(cb.first + k, cb.first + w + k);
+      };
+      const auto left = [&] {
+        for (int k = 0; k < w; ++k) home(cb.first + w + k, cb.first + k);
+      };
       if (cb.leftFront) right(), left();
       else left(), right();
     }
@@ -174,14 +181,16 @@ Swatch randomSwatch(std::mt19937& rng) {
     const int tries = std::uniform_int_distribution<int>(1, 3)(rng);
     for (int t = 0; t < tries; ++t) {
       const bool cable = std::bernoulli_distribution(0.5)(rng);
-      const int width = cable ? 4 : 2;
+      // A cable's groups are two, three or four loops wide (2×2 twice as often as each other).
+      const int groups = cable ? std::max(2, std::uniform_int_distribution<int>(1, 4)(rng)) : 1;
+      const int width = 2 * groups;
       const int first = std::uniform_int_distribution<int>(2, s.needles - width)(rng);
       bool free = true;
       for (int k = first - 1; k <= first + width; ++k) free = free && !used[static_cast<size_t>(k)];
       if (!free) continue;
       for (int k = first; k < first + width; ++k) used[static_cast<size_t>(k)] = 1;
       if (cable) {
-        s.cables.push_back({c, first, std::bernoulli_distribution(0.5)(rng)});
+        s.cables.push_back({c, first, std::bernoulli_distribution(0.5)(rng), groups});
       } else {
         const int shift = std::bernoulli_distribution(0.5)(rng) ? 1 : -1;
         const bool movedFirst = std::bernoulli_distribution(0.5)(rng);
@@ -248,11 +257,25 @@ double clearance(const Fabric& f, double floor, std::string* where = nullptr, in
       }
     return l;
   };
-  constexpr int kCoarse = 24, kFine = 240;
-  double coarseStep = 0.0;
+  // Samples a cell: at least 24 coarse (240 fine) ones, more along a long cell (a wide cable's
+  // loop is three times a jersey loop's length), so that the steps stay under about 0.8·d (0.08·d).
+  constexpr int kCoarse = 24, kFine = 10;
+  const double yarn = f.loop().yarnDiameter;
   std::vector<std::vector<std::vector<Vec3>>> coarse(static_cast<size_t>(f.courses()));
+  std::vector<std::vector<double>> coarseSteps(static_cast<size_t>(f.courses()));
+  std::vector<std::vector<int>> counts(static_cast<size_t>(f.courses()));
   for (int i = 0; i < f.courses(); ++i)
-    for (int k = 0; k < n; ++k) coarse[static_cast<size_t>(i)].push_back(samples(i, k, kCoarse, coarseStep));
+    for (int k = 0; k < n; ++k) {
+      double step = 0.0;
+      const auto rough = samples(i, k, 4 * kCoarse, step);
+      double length = 0.0;
+      for (size_t q = 1; q < rough.size(); ++q) length += (rough[q] - rough[q - 1]).norm();
+      const int count = std::max(kCoarse, static_cast<int>(std::ceil(length / (0.8 * yarn))));
+      step = 0.0;
+      coarse[static_cast<size_t>(i)].push_back(samples(i, k, count, step));
+      coarseSteps[static_cast<size_t>(i)].push_back(step);
+      counts[static_cast<size_t>(i)].push_back(count);
+    }
   const double reach = f.loop().loopHeight + 2.0 * f.loop().courseSpacing;
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < f.courses(); ++i)
@@ -263,10 +286,12 @@ double clearance(const Fabric& f, double floor, std::string* where = nullptr, in
           if (same && b < a) continue;
           const double d = least(coarse[static_cast<size_t>(i)][static_cast<size_t>(a)],
                                  coarse[static_cast<size_t>(j)][static_cast<size_t>(b)], b - a, same).d;
+          const double coarseStep = std::max(coarseSteps[static_cast<size_t>(i)][static_cast<size_t>(a)],
+                                             coarseSteps[static_cast<size_t>(j)][static_cast<size_t>(b)]);
           if (d - 2.0 * coarseStep >= std::min(best, floor)) continue;
           double fineStep = 0.0;
-          const auto pa = samples(i, a, kFine, fineStep);
-          const auto pb = samples(j, b, kFine, fineStep);
+          const auto pa = samples(i, a, kFine * counts[static_cast<size_t>(i)][static_cast<size_t>(a)], fineStep);
+          const auto pb = samples(j, b, kFine * counts[static_cast<size_t>(j)][static_cast<size_t>(b)], fineStep);
           const Least fine = least(pa, pb, b - a, same);
           const double bound = fine.d - fineStep;
           if (sampled && fine.d < *sampled) *sampled = fine.d;
@@ -296,9 +321,11 @@ double clearance(const Fabric& f, double floor, std::string* where = nullptr, in
 void checkCable(const Fabric& f, const Cable& cb, const std::string& what) {
   const int course = cb.course - 1;
   const int w = cb.first - 1;  // wale of needle f(first)
-  const std::array<int, 2> leftPair{w, w + 1}, rightPair{w + 2, w + 3};
-  const auto& front = cb.leftFront ? leftPair : rightPair;
-  const auto& back = cb.leftFront ? rightPair : leftPair;
+  const int n = cb.width;
+  std::vector<int> leftGroup, rightGroup;
+  for (int k = 0; k < n; ++k) leftGroup.push_back(w + k), rightGroup.push_back(w + n + k);
+  const auto& front = cb.leftFront ? leftGroup : rightGroup;
+  const auto& back = cb.leftFront ? rightGroup : leftGroup;
   int crossings = 0;
   for (const int a : front)
     for (const int b : back) {
@@ -309,11 +336,11 @@ void checkCable(const Fabric& f, const Cable& cb, const std::string& what) {
             << b << " (behind), course " << course << ", u " << x.ua << " / " << x.ub;
       }
     }
-  EXPECT_GE(crossings, 4) << what << ": the cable's two pairs should cross, course " << course << " wales " << w
-                          << ".." << w + 3;
+  EXPECT_GE(crossings, n * n) << what << ": the cable's two groups should cross, course " << course << " wales " << w
+                              << ".." << w + 2 * n - 1;
   // Each loop above pulls through the head that came to its needle.
-  for (int k = 0; k < 4; ++k) {
-    const int from = w + k, to = k < 2 ? from + 2 : from - 2;
+  for (int k = 0; k < 2 * n; ++k) {
+    const int from = w + k, to = k < n ? from + n : from - n;
     const auto xs = test::crossings(cellStretch(f, course + 1, to), headOf(f, course, from));
     EXPECT_GE(xs.size(), 2u) << what << ": the loop above wale " << to << " should cross the head moved from " << from;
     for (const Crossing& x : xs)
@@ -394,7 +421,8 @@ void checkLegsThroughHeads(const Fabric& f, const std::string& what) {
           EXPECT_GT(x.za, x.zb) << what << ": loop (" << i << ", " << w << ") lies behind the head of loop ("
                                 << row << ", " << v << ") at u " << x.ua;
       };
-      for (int v = std::max(0, w - 3); v <= std::min(f.wales() - 1, w + 3); ++v) {
+      // A 4×4 cable's loops come from four wales away.
+      for (int v = std::max(0, w - 5); v <= std::min(f.wales() - 1, w + 5); ++v) {
         const CellMove& m = moves.at(i - 1, v);
         if (v + (m.held > 0 ? 0 : m.shift) != w) continue;
         through(i - 1, v);
@@ -412,7 +440,10 @@ void checkSwatch(const Fabric& f, const Swatch& s, const std::string& what,
   test::checkCoursesC2(f, what);
   const double d = f.loop().yarnDiameter;
   std::string where;
-  const double gap = clearance(f, fraction * d, &where);
+  // A cable's loop spans its shift and one wale more: compare cells as far apart.
+  int wales = 4;
+  for (const Cable& cb : s.cables) wales = std::max(wales, cb.width + 2);
+  const double gap = clearance(f, fraction * d, &where, wales);
   if (std::getenv("KNITSIM_MOVES_CLEARANCE")) std::cout << what << ": clearance " << gap / d << " d at " << where << "\n";
   EXPECT_GE(gap, fraction * d) << what << ": yarns come within " << gap << " mm (d = " << d << "), "
                                          << where;
@@ -438,7 +469,7 @@ TEST(KnitoutMoves, GraphGivesEachMovedLoopItsShiftAndCrossingOrder) {
     std::vector<int> shift(static_cast<size_t>(s.courses * s.needles), 0);
     const auto at = [&](int course, int wale) -> int& { return shift[static_cast<size_t>(course * s.needles + wale)]; };
     for (const Cable& cb : s.cables)
-      for (int k = 0; k < 4; ++k) at(cb.course - 1, cb.first - 1 + k) = k < 2 ? 2 : -2;
+      for (int k = 0; k < 2 * cb.width; ++k) at(cb.course - 1, cb.first - 1 + k) = k < cb.width ? cb.width : -cb.width;
     for (const Decrease& d : s.decreases) {
       at(d.course - 1, d.needle - 1) = d.shift;
       if (d.tuck) at(d.course - 2, d.needle - 1) = d.shift;  // the loop held under the tuck goes too
@@ -448,7 +479,7 @@ TEST(KnitoutMoves, GraphGivesEachMovedLoopItsShiftAndCrossingOrder) {
         EXPECT_EQ(moves->at(i, j).shift, at(i, j)) << what << ": course " << i << ", wale " << j;
     for (const Cable& cb : s.cables) {
       const CellMove& left = moves->at(cb.course - 1, cb.first - 1);
-      const CellMove& right = moves->at(cb.course - 1, cb.first + 1);
+      const CellMove& right = moves->at(cb.course - 1, cb.first - 1 + cb.width);
       EXPECT_EQ(left.ranks, 2) << what;
       EXPECT_EQ(left.rank, cb.leftFront ? 0 : 1) << what;
       EXPECT_EQ(right.rank, cb.leftFront ? 1 : 0) << what;
@@ -484,12 +515,15 @@ TEST(KnitoutMoves, HandWrittenProgramsCrossStackAndLeaveHoles) {
       {"decrease-left.k", {10, 8, {}, {{3, 6, -1, true}}}},
       {"decrease-right.k", {10, 8, {}, {{3, 5, 1, false}}}},
       {"cable-2x2.k", {14, 14, {{3, 3, true}, {3, 9, false}, {9, 3, true}, {9, 9, false}}, {}}},
+      {"cable-3x3.k", {18, 14, {{3, 3, true, 3}, {3, 11, false, 3}, {9, 3, true, 3}, {9, 11, false, 3}}, {}}},
+      {"cable-4x4.k", {22, 14, {{3, 3, true, 4}, {3, 13, false, 4}, {9, 3, true, 4}, {9, 13, false, 4}}, {}}},
   };
   for (const auto& [name, s] : programs) {
     const Fabric f = knitoutFabric(kData / name);
     ASSERT_EQ(f.courses(), s.courses) << name;
     ASSERT_EQ(f.wales(), s.needles) << name;
-    checkSwatch(f, s, name, s.cables.empty() ? kClearanceFraction : kCableClearanceFraction);
+    const bool wide = std::any_of(s.cables.begin(), s.cables.end(), [](const Cable& c) { return c.width > 2; });
+    checkSwatch(f, s, name, s.cables.empty() ? kClearanceFraction : wide ? kWideCableClearanceFraction : kCableClearanceFraction);
   }
   // Twice f5 onto f4 and f6 onto f7 (body courses 2 and 6), then f5 and f6 knitted empty.
   const Fabric eyelet = knitoutFabric(kData / "eyelet.k");
@@ -548,6 +582,28 @@ TEST(KnitoutMoves, RandomSwatchesKeepTheirInvariants) {
     setSpecField(spec, "stitch_length", std::to_string(stitch));
     const Fabric f = knitoutFabric(program, spec);
     checkSwatch(f, s, describe(s) + " stitch length " + std::to_string(stitch));
+  }
+}
+
+TEST(KnitoutMoves, WideCablesCrossClear) {
+  // Seeded random swatches of one 3×3 or 4×4 cable (three or four loops a group, leaning three or
+  // four pitches), either group in front, over stitch lengths 2.4 to 3.6 mm: the crossing order,
+  // the heads on their needles, C² courses and the clearance (docs/knitout.md).
+  std::mt19937 rng(testSeed(74));
+  TempDir dir;
+  const int trials = kOptimizedBuild ? 8 : 2;
+  for (int trial = 0; trial < trials; ++trial) {
+    const int width = 3 + trial % 2;
+    Swatch s{std::uniform_int_distribution<int>(2 * width + 4, 2 * width + 6)(rng), 6, {}, {}};
+    const int first = std::uniform_int_distribution<int>(2, s.needles - 2 * width)(rng);
+    s.cables.push_back({3, first, std::bernoulli_distribution(0.5)(rng), width});
+    const fs::path program = dir.path() / ("wide" + std::to_string(trial) + ".k");
+    std::ofstream(program) << programOf(s);
+    FabricSpec spec;
+    const double stitch = std::uniform_real_distribution<double>(2.4, 3.6)(rng);
+    setSpecField(spec, "stitch_length", std::to_string(stitch));
+    checkSwatch(knitoutFabric(program, spec), s, describe(s) + " stitch length " + std::to_string(stitch),
+                kWideCableClearanceFraction);
   }
 }
 

@@ -53,8 +53,49 @@ constexpr double kCableFrontRise = 2.1;     // the front group over the rear one
 constexpr double kCableLegApart = 0.44;     // each leg forward or back, in d
 constexpr double kCableBehindForward = 1.0; // the loop behind in the lean near its head, in d
 
+// A wider cable (three or more loops leaning side by side, or a lean of more than two pitches):
+// its legs lean three or four pitches within about half of H, a few degrees from horizontal, so
+// parallel legs of neighbouring loops lie close together in the fabric's plane and the depth
+// offsets must hold wherever they lean (docs/knitout.md gives the clearances):
+// - every leg leans alike (no earlier leading leg: a lead of 0.03·H, which parts one loop's legs,
+//   puts a leading leg of three or four pitches over the next loop's trailing leg);
+// - the z offsets are in by P1, below the lean's start (coming in over the lean, they left the
+//   legs at one depth where they begin to cross each other), and held to the end of the lean,
+//   going out over the head only;
+// - near its top the rear group moves forward as a whole (its trailing legs back to the knit's z
+//   over the feet of the course above, its leading legs as far again in front), so that its legs
+//   still alternate in depth;
+// - its cell's parameters are centripetal (the square root of the chord), which keeps the curve
+//   close to the polyline of its points where the leg turns from standing to leaning (with chord
+//   length it ran level there for more than a pitch, onto the next loop's leg).
+constexpr double kWideDepthFrom = 0.04;    // the z offsets come in from P9's height
+constexpr double kWideDepthFull = 0.2035;  // up to P1's, of H
+constexpr double kWideParameterPower = 0.5;
+
+bool wideCable(const CellMove& move) {
+  return move.shift != 0 && move.ranks > 1 && !move.stacked && (move.abreast > 2 || std::abs(move.shift) > 2);
+}
+
+void moveWideCablePoint(Vec3& p, double fx, double fy, const CellMove& move, const LoopParameters& loop,
+                        int side, double leave, double done) {
+  const double w = loop.loopWidth, d = loop.yarnDiameter;
+  const bool leading = (fx < 0.5) == (move.shift < 0);
+  const double t = std::clamp((fy - leave) / (done - leave), 0.0, 1.0);
+  const double lean = (1.0 - kCableLinear) * smoothstep(t) + kCableLinear * t;
+  p.x() += move.shift * w * lean - kCableNarrowing * (fx - 0.5) * w * lean * std::abs(move.shift) / 2.0;
+
+  const double gone = smoothstep((fy - done) / (kCableDepthGone - done));
+  const double over = smoothstep((fy - kWideDepthFrom) / (kWideDepthFull - kWideDepthFrom)) * (1.0 - gone);
+  const double top = smoothstep((fy - kCableTop) / kCableTopIn);
+  double z = move.rank == 0 ? kCableFrontRise * over : 0.0;
+  z += (leading ? kCableLegApart : -kCableLegApart) * over;
+  if (move.rank > 0) z += kCableLegApart * top * (1.0 - gone);
+  p.z() += side * d * z;
+}
+
 void moveCablePoint(Vec3& p, double fx, double fy, const CellMove& move, const LoopParameters& loop,
                     int side, double leave, double done) {
+  if (wideCable(move)) return moveWideCablePoint(p, fx, fy, move, loop, side, leave, done);
   const double w = loop.loopWidth, d = loop.yarnDiameter;
   const bool leading = (fx < 0.5) == (move.shift < 0);
   const double start = leave + (leading ? -kCableLegLead : kCableLegLead);
@@ -251,7 +292,8 @@ std::vector<std::vector<CoursePath>> coursePaths(const StitchPattern& pattern,
           const size_t a = idx(j) * kCellDataPoints + idx(k);
           const Vec3 next = (a + 1 < path.dataPoints.size()) ? path.dataPoints[a + 1]
                                                              : path.dataPoints[0] + drift;
-          const double chord = (next - path.dataPoints[a]).norm();
+          double chord = (next - path.dataPoints[a]).norm();
+          if (moves && wideCable(moves->at(i, j))) chord = std::pow(chord, kWideParameterPower);
           if (!(chord > 0.0))
             throw InvalidParameterError("pattern", "course " + std::to_string(i) + ", wale " +
                                                        std::to_string(j) +
