@@ -1,6 +1,6 @@
 // Loops that knitout programs move to other needles (docs/knitout.md, "Moved loops"): decreases,
-// yarn-over eyelets and 2×2 cables, from the hand-written programs in tests/data/knitout and from
-// seeded random swatches, checked by invariants of their geometry:
+// yarn-over eyelets and 2×2, 3×3 and 4×4 cables, from the hand-written programs in
+// tests/data/knitout and from seeded random swatches, checked by invariants of their geometry:
 // - a cable's two groups cross where their loops pass each other, the group whose transfers put
 //   it on its needles first in front (+z) of the other, both ways of crossing;
 // - in a decrease the loop above crosses the heads of both stacked loops, in front of them (the

@@ -25,8 +25,10 @@
 //   (moveLoopPoints). Where moved loops cross (a cable) they lean mostly linearly in height, their
 //   leading legs forward and trailing legs back by 0.44·d, the group in front 2.1·d over the
 //   other while they overlap (near the heads the rear group's trailing legs come back, and of a
-//   pair the loop behind in the lean comes forward), all back to the knit's z at their heads; in a
-//   stack (a decrease) the loops behind the first sink to rank·d behind the fabric plane from
+//   pair the loop behind in the lean comes forward), all back to the knit's z at their heads. A
+//   wider cable's loops (3×3, 4×4) lean alike, leg for leg, their offsets in from below the lean
+//   to its end and the rear group forward as a whole near its top, and their cells' parameters
+//   are centripetal; in a stack (a decrease) the loops behind the first sink to rank·d behind the fabric plane from
 //   halfway through the lean up to their heads, so the loop above passes in front of every head
 //   (a tuck in the stack has the place behind the loop held with it).
 
@@ -51,7 +53,8 @@ struct CoursePath {
   std::vector<StitchType> cells;   //!< per column: what this yarn does there
   std::vector<Vec3> dataPoints;    //!< kCellDataPoints per column, in the order the yarn passes
   //! One per data point: column c's points lie in [c / columns, (c + 1) / columns), chord length
-  //! within the column, its P0 at exactly c / columns.
+  //! within the column (its square root in a wider cable's moved cell), its P0 at exactly
+  //! c / columns.
   std::vector<double> parameters;
   PeriodicCurve curve;             //!< through the data points; C(u + 1) = C(u) + (columns·W, 0, 0)
 
