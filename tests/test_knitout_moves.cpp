@@ -58,6 +58,9 @@ using test::testSeed;
 constexpr double kClearanceFraction = 0.3;
 constexpr double kCableClearanceFraction = 0.45;
 constexpr double kWideCableClearanceFraction = 0.3;
+// A loop moved first and held on its new needle: the loop that stays there with it, held as long,
+// sinks behind it within its parent's head, where its stretched data points lie far apart.
+constexpr double kHeldThereClearanceFraction = 0.25;
 
 const fs::path kData = fs::path(KNITSIM_SOURCE_DIR) / "tests" / "data" / "knitout";
 
@@ -90,6 +93,9 @@ struct Decrease {
   // The needle tucks in the course before instead of knitting: the tuck and the loop held under
   // it go over together (course ≥ 2, so that the held loop is a body loop).
   bool tuck = false;
+  // The needle it goes onto tucks in that course instead of knitting: the moved loop is held
+  // there, with that needle's loop and the tuck, until the course after.
+  bool tuckThere = false;
 };
 struct Swatch {
   int needles = 10;
@@ -106,7 +112,8 @@ std::string describe(const Swatch& s) {
       << c.first + 2 * c.width - 1 << (c.leftFront ? " (left group in front)" : " (right group in front)") << ";";
   for (const Decrease& d : s.decreases)
     o << (d.tuck ? " tuck and held loop moved" : " decrease") << " before course " << d.course << " f" << d.needle
-      << " onto f" << d.needle + d.shift << (d.movedFirst ? " (moved loop first)" : " (moved loop on top)") << ";";
+      << " onto f" << d.needle + d.shift << (d.movedFirst ? " (moved loop first)" : " (moved loop on top)")
+      << (d.tuckThere ? ", held there by a tuck" : "") << ";";
   return o.str();
 }
 
@@ -150,8 +157,9 @@ std::string programOf(const Swatch& s) {
     const bool minus = c % 2 == 0;
     for (int k = 0; k < n; ++k) {
       const int j = minus ? n - k : k + 1;
-      const bool tuck = std::any_of(s.decreases.begin(), s.decreases.end(),
-                                    [&](const Decrease& d) { return d.tuck && d.course == c + 1 && d.needle == j; });
+      const bool tuck = std::any_of(s.decreases.begin(), s.decreases.end(), [&](const Decrease& d) {
+        return (d.tuck && d.course == c + 1 && d.needle == j) || (d.tuckThere && d.course == c && d.needle + d.shift == j);
+      });
       o << (tuck ? "tuck " : "knit ") << (minus ? "- f" : "+ f") << j << " 3\n";
     }
   }
@@ -357,7 +365,43 @@ void checkNoHeadBelow(const Fabric& f, int course, int wale, const std::string& 
         << " crosses the head of the loop made at wale " << w << " below it";
 }
 
+// A loop moved onto a needle that then tucks (Decrease::tuckThere): it is drawn on that needle,
+// as tall as the loop held there with it, and the loop above pulls through all three heads.
+void checkHeldThere(const Fabric& f, const Decrease& d, const std::string& what) {
+  const int course = d.course - 1;
+  const int moved = d.needle - 1, to = moved + d.shift;
+  const double dy = f.loop().yarnDiameter;
+  const Stretch above = cellStretch(f, course + 2, to);
+  for (const auto& [row, from] : std::vector<std::array<int, 2>>{{course, moved}, {course, to}, {course + 1, to}}) {
+    const auto xs = test::crossings(above, headOf(f, row, from));
+    EXPECT_GE(xs.size(), 2u) << what << ": the loop above wale " << to << " should cross the head of loop (" << row
+                             << ", " << from << ")";
+    for (const Crossing& x : xs)
+      EXPECT_GT(x.za, x.zb + 0.5 * dy) << what << ": the loop above wale " << to << " lies behind the head of loop ("
+                                       << row << ", " << from << ")";
+  }
+  const auto xs = apartCrossings(cellStretch(f, course, moved), cellStretch(f, course, to));
+  EXPECT_GE(xs.size(), 1u) << what << ": the stacked loops should cross";
+  for (const Crossing& x : xs) {
+    const double front = d.movedFirst ? x.za : x.zb, back = d.movedFirst ? x.zb : x.za;
+    EXPECT_GT(front, back + 0.5 * dy) << what << ": the loop that arrived first lies behind the other at u " << x.ua
+                                      << " / " << x.ub;
+  }
+  // Its head is over the needle it went to, as high as the head of the loop held with it.
+  const auto headTop = [&](int wale) {
+    const std::array<double, 2> range = test::headRange(f, course, 0, wale);
+    return f.coursePoint(course, 0.5 * (range[0] + range[1]));
+  };
+  const Vec3 head = headTop(moved), beside = headTop(to);
+  EXPECT_GT(head.x() / f.loop().loopWidth, to + 0.2) << what << ": the moved loop's head is not over wale " << to;
+  EXPECT_LT(head.x() / f.loop().loopWidth, to + 0.8) << what << ": the moved loop's head is not over wale " << to;
+  EXPECT_NEAR(head.y(), beside.y(), 0.1 * f.loop().loopHeight) << what << ": the moved loop is not held as tall";
+  // The emptied needle's loop has no head to pass through: the moved one is not there.
+  checkNoHeadBelow(f, course + 1, moved, what);
+}
+
 void checkDecrease(const Fabric& f, const Decrease& d, const std::string& what) {
+  if (d.tuckThere) return checkHeldThere(f, d, what);
   const int course = d.course - 1;
   const int moved = d.needle - 1, to = moved + d.shift;
   // The loop above crosses every head that ended on its needle (a moved tuck's and the loop held
@@ -565,6 +609,40 @@ TEST(KnitoutMoves, TucksMoveWithTheLoopHeldUnderThem) {
     const double stitch = std::uniform_real_distribution<double>(2.4, 3.4)(rng);
     setSpecField(spec, "stitch_length", std::to_string(stitch));
     checkSwatch(knitoutFabric(random, spec), r, describe(r) + " stitch length " + std::to_string(stitch));
+  }
+}
+
+TEST(KnitoutMoves, LoopMovedFirstIsHeldOnItsNewNeedle) {
+  // A loop moved onto its neighbour, which then tucks for a course: the loop goes over in its own
+  // course and is held there with the neighbour's loop and the tuck. Seeded random swatches, both
+  // ways and orders, over stitch lengths 2.4 to 3.4 mm.
+  std::mt19937 rng(testSeed(75));
+  TempDir dir;
+  for (int trial = 0; trial < (kOptimizedBuild ? 6 : 2); ++trial) {
+    Swatch s{std::uniform_int_distribution<int>(10, 14)(rng), 8, {}, {}};
+    for (const int course : {2, 5}) {
+      const int shift = std::bernoulli_distribution(0.5)(rng) ? 1 : -1;
+      const int first = std::uniform_int_distribution<int>(2, s.needles - 2)(rng);
+      Decrease d{course, shift > 0 ? first : first + 1, shift, std::bernoulli_distribution(0.5)(rng)};
+      d.tuckThere = true;
+      s.decreases.push_back(d);
+    }
+    const fs::path program = dir.path() / ("held" + std::to_string(trial) + ".k");
+    std::ofstream(program) << programOf(s);
+    FabricSpec spec;
+    const double stitch = std::uniform_real_distribution<double>(2.4, 3.4)(rng);
+    setSpecField(spec, "stitch_length", std::to_string(stitch));
+    const Fabric f = knitoutFabric(program, spec);
+    const std::string what = describe(s) + " stitch length " + std::to_string(stitch);
+    ASSERT_TRUE(f.spec().loopMoves) << what;
+    for (const Decrease& d : s.decreases) {
+      const CellMove& m = f.spec().loopMoves->at(d.course - 1, d.needle - 1);
+      EXPECT_EQ(m.shift, d.shift) << what;
+      EXPECT_EQ(m.held, 0) << what << ": its own needle does not hold it";
+      EXPECT_TRUE(m.stacked) << what;
+      EXPECT_EQ(f.stitch(d.course, d.needle - 1 + d.shift).type, StitchType::Tuck) << what;
+    }
+    checkSwatch(f, s, what, kHeldThereClearanceFraction);
   }
 }
 

@@ -115,8 +115,13 @@ void moveCablePoint(Vec3& p, double fx, double fy, const CellMove& move, const L
 
 }  // namespace
 
-void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
-                    const LoopParameters& loop, StitchType type, int side) {
+namespace {
+
+// moveLoopPoints for a loop that may be held on its new needle: heldThere courses of tucks or
+// misses there after it went over (a loop moved first and then held: coursePaths draws it that
+// much taller).
+void moveHeldLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
+                        const LoopParameters& loop, StitchType type, int side, int heldThere) {
   if (move.shift == 0 && move.ranks <= 1) return;
   if (type == StitchType::Miss) throw InvalidInputError("moveLoopPoints: a miss makes a float, not a loop");
   const bool cable = move.shift != 0 && move.ranks > 1 && !move.stacked;
@@ -125,12 +130,20 @@ void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& m
   // loop above meets the head. A loop held k courses (H + kC tall) moves after them, with the
   // tucks above it: its legs stand on its own needle past its neighbours' heads and lean where a
   // loop of the tucks' course would, kC higher (so it does not cut through the heads beside it).
-  const double h = loop.loopHeight, height = h + move.held * loop.courseSpacing;
+  // A loop moved first and then held on its new needle leans where an ordinary one would, as
+  // high as an ordinary loop's P3 and P5, and stands on that needle above, as tall as the loops
+  // held with it.
+  // The loops that stay in such a stack, held too, go behind where that loop leans: in their own
+  // course (a loop moved after they were held leans, and sinks, later).
+  const bool early = heldThere > 0 || (move.shift == 0 && move.stacked && move.held > 0);
+  const int late = early ? 0 : move.held;
+  const double h = loop.loopHeight, height = h + (move.held + heldThere) * loop.courseSpacing;
   const double leave = (std::clamp(h - loop.courseSpacing - (cable ? kCableLeaveBelow : 0.08) * h, 0.0, 0.6 * h) +
-                        move.held * loop.courseSpacing) / height;
+                        late * loop.courseSpacing) / height;
   // A held loop's head, wider than the loop above's feet at their height, is over by the top of
   // the loop below the child (measured: the child's feet came within 0.28·d of it leaning to 0.7).
-  const double done = leave + (move.held > 0 ? 0.5 : 0.7) * (1.0 - leave);
+  const double top = (h + late * loop.courseSpacing) / height;
+  const double done = leave + (late > 0 ? 0.5 : 0.7) * (top - leave);
   const double d = loop.yarnDiameter;
   for (int k = 0; k < kCellDataPoints; ++k) {
     const double fx = kTableI[idx(kPathOrder[idx(k)])][0];
@@ -164,6 +177,13 @@ void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& m
       p.z() += 1.5 * side * d * over;
     }
   }
+}
+
+}  // namespace
+
+void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
+                    const LoopParameters& loop, StitchType type, int side) {
+  moveHeldLoopPoints(points, move, loop, type, side, 0);
 }
 
 std::array<Vec3, kCellDataPoints> loopCellPoints(StitchType type, const LoopParameters& loop,
@@ -275,9 +295,14 @@ std::vector<std::vector<CoursePath>> coursePaths(const StitchPattern& pattern,
           // A tuck lies on the side of the loop that pulls it through, on the needle it is moved to.
           const int to = moves ? j + moves->at(i, j).shift : j;
           const int side = pattern.nextLoopAbove(i, to) == StitchType::Purl ? -1 : 1;
-          auto cell = loopCellPoints(type, loop, held, side, displacements);
+          // A loop moved and not held on its own needle is pulled through in the next course, or,
+          // when its new needle tucks or misses first (knitout::loopMoves), held there with them.
+          const int heldThere = moves && moves->at(i, j).shift != 0 && moves->at(i, j).held == 0
+                                    ? pattern.heldCourses(i, to) : 0;
+          auto cell = loopCellPoints(type, loop, held + heldThere, side, displacements);
           if (moves)
-            moveLoopPoints(cell, moves->at(i, j), loop, type, type == StitchType::Purl ? -1 : type == StitchType::Knit ? 1 : side);
+            moveHeldLoopPoints(cell, moves->at(i, j), loop, type,
+                               type == StitchType::Purl ? -1 : type == StitchType::Knit ? 1 : side, heldThere);
           for (int k = 0; k < kCellDataPoints; ++k) out[k] = corner + cell[idx(k)];
         }
       }

@@ -15,11 +15,13 @@ namespace {
 size_t idx(long i) { return static_cast<size_t>(i); }
 
 // A loop of one body course whose move takes part in a crossing: its wale, where its head goes,
-// and when it arrived on that needle (the index of its last transfer; -1: it never left it).
+// and when it arrived on that needle, in half transfers: 2·t + 1 after its last transfer t; a loop
+// that never left its needle 2·n, made after the program's first n transfers (a tuck made on a
+// stack after a loop was moved onto it lies behind that loop).
 struct Mover {
   long cell = 0;
   std::int64_t from = 0, to = 0;
-  long arrival = -1;
+  long arrival = 0;
   bool tuck = false;
 };
 
@@ -76,19 +78,34 @@ std::optional<LoopMoves> loopMoves(const StitchGraph& graph, const std::string& 
       const Loop& above = loops[idx(c)];
       const int childRow = above.course - first;
       if (childRow <= row || childRow >= rows) continue;
-      // Held up to the child's course: the chart shows the needle tucking or missing in between
-      // (else the loop was moved and knitted elsewhere meanwhile, which is drawn as staying).
-      bool held = true;
-      for (int r = row + 1; r < childRow; ++r) {
-        const StitchType t = body.at(r, col);
-        held = held && (t == StitchType::Tuck || t == StitchType::Miss);
-      }
-      if (!held) continue;
-      Mover v{cell, loop.needle.index, above.needle.index, -1, loop.kind == LoopKind::Tuck};
+      // Held up to the child's course: the chart shows the needle tucking or missing in between,
+      // and the loop moves after them. Else, when the child's needle tucks or misses in between,
+      // the loop went there first and was held on it (its own needle, knitted meanwhile, could
+      // not have held it); any other loop knitted through later is drawn as staying.
+      const auto holds = [&](long column) {
+        bool all = true;
+        for (int r = row + 1; r < childRow; ++r) {
+          const StitchType t = body.at(r, column);
+          all = all && (t == StitchType::Tuck || t == StitchType::Miss);
+        }
+        return all;
+      };
+      const long destination = static_cast<long>(above.needle.index - chart.firstNeedle);
+      const bool heldHere = holds(col);
+      const bool heldThere = !heldHere && destination != col && destination >= 0 &&
+                             destination < moves.columns && holds(destination);
+      if (!heldHere && !heldThere) continue;
+      Mover v{cell, loop.needle.index, above.needle.index, 0, loop.kind == LoopKind::Tuck};
+      const auto& transfers = graph.transfers();
+      v.arrival = 2 * static_cast<long>(std::partition_point(transfers.begin(), transfers.end(),
+                                                             [&](const auto& x) { return x.line < loop.line; }) -
+                                        transfers.begin());
       for (const auto& [line, t] : moved[idx(id)])
-        if (line < above.line) v.arrival = t;
+        if (line < above.line) v.arrival = 2 * t + 1;
       m.shift = static_cast<int>(above.needle.index - loop.needle.index);
-      m.held = childRow - row - 1;
+      // Held there, it leans in its own course, and the geometry makes it as tall as the loops
+      // its new needle holds (coursePaths, core/src/geometry/stitch_geometry.cpp).
+      m.held = heldHere ? childRow - row - 1 : 0;
       m.stacked = above.parents.size() >= 2;
       any = any || m.shift != 0;
       movers[idx(childRow - 1)].push_back(v);
