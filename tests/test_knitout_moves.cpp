@@ -7,6 +7,8 @@
 //   technical face of a knit), and the loop that arrived first lies in front of the other; a tuck
 //   moved onto a stack with the loop held under it is drawn on the needle it went to, both its
 //   head and the held loop's crossed by the loop above;
+// - a loop moved first and then held by a tuck on its new needle is drawn on that needle, as tall
+//   as the loop held there with it, the loop above crossing all three heads;
 // - the loop knitted on an emptied needle (the eyelet) has no head below it to pass through: its
 //   legs cross no head of the course below;
 // - every course is one C² yarn; yarns of different courses, and loops of one course that are not
