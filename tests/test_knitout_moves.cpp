@@ -1,12 +1,14 @@
 // Loops that knitout programs move to other needles (docs/knitout.md, "Moved loops"): decreases,
-// yarn-over eyelets and 2×2 cables, from the hand-written programs in tests/data/knitout and from
-// seeded random swatches, checked by invariants of their geometry:
+// yarn-over eyelets and 2×2, 3×3 and 4×4 cables, from the hand-written programs in
+// tests/data/knitout and from seeded random swatches, checked by invariants of their geometry:
 // - a cable's two groups cross where their loops pass each other, the group whose transfers put
 //   it on its needles first in front (+z) of the other, both ways of crossing;
 // - in a decrease the loop above crosses the heads of both stacked loops, in front of them (the
 //   technical face of a knit), and the loop that arrived first lies in front of the other; a tuck
 //   moved onto a stack with the loop held under it is drawn on the needle it went to, both its
 //   head and the held loop's crossed by the loop above;
+// - a loop moved first and then held by a tuck on its new needle is drawn on that needle, as tall
+//   as the loop held there with it, the loop above crossing all three heads;
 // - the loop knitted on an emptied needle (the eyelet) has no head below it to pass through: its
 //   legs cross no head of the course below;
 // - every course is one C² yarn; yarns of different courses, and loops of one course that are not
@@ -57,6 +59,10 @@ using test::testSeed;
 // (docs/knitout.md gives the measured figures).
 constexpr double kClearanceFraction = 0.3;
 constexpr double kCableClearanceFraction = 0.45;
+constexpr double kWideCableClearanceFraction = 0.3;
+// A loop moved first and held on its new needle: the loop that stays there with it, held as long,
+// sinks behind it within its parent's head, where its stretched data points lie far apart.
+constexpr double kHeldThereClearanceFraction = 0.25;
 
 const fs::path kData = fs::path(KNITSIM_SOURCE_DIR) / "tests" / "data" / "knitout";
 
@@ -77,8 +83,9 @@ Fabric knitoutFabric(const fs::path& program, FabricSpec spec = {}) {
 // What one swatch does: its needles f1..fn, its body courses, and before some courses a move.
 struct Cable {
   int course = 0;
-  int first = 1;          // needles first .. first + 3
-  bool leftFront = true;  // the left pair (moving right) is sent home first: it lies in front
+  int first = 1;          // needles first .. first + 2·width - 1
+  bool leftFront = true;  // the left group (moving right) is sent home first: it lies in front
+  int width = 2;          // loops in each group: 2 for a 2×2 cable, 3 for a 3×3, 4 for a 4×4
 };
 struct Decrease {
   int course = 0;
@@ -88,6 +95,9 @@ struct Decrease {
   // The needle tucks in the course before instead of knitting: the tuck and the loop held under
   // it go over together (course ≥ 2, so that the held loop is a body loop).
   bool tuck = false;
+  // The needle it goes onto tucks in that course instead of knitting: the moved loop is held
+  // there, with that needle's loop and the tuck, until the course after.
+  bool tuckThere = false;
 };
 struct Swatch {
   int needles = 10;
@@ -100,11 +110,12 @@ std::string describe(const Swatch& s) {
   std::ostringstream o;
   o << s.needles << " needles × " << s.courses << " courses;";
   for (const Cable& c : s.cables)
-    o << " cable before course " << c.course << " on f" << c.first << "..f" << c.first + 3
-      << (c.leftFront ? " (left pair in front)" : " (right pair in front)") << ";";
+    o << " " << c.width << "x" << c.width << " cable before course " << c.course << " on f" << c.first << "..f"
+      << c.first + 2 * c.width - 1 << (c.leftFront ? " (left group in front)" : " (right group in front)") << ";";
   for (const Decrease& d : s.decreases)
     o << (d.tuck ? " tuck and held loop moved" : " decrease") << " before course " << d.course << " f" << d.needle
-      << " onto f" << d.needle + d.shift << (d.movedFirst ? " (moved loop first)" : " (moved loop on top)") << ";";
+      << " onto f" << d.needle + d.shift << (d.movedFirst ? " (moved loop first)" : " (moved loop on top)")
+      << (d.tuckThere ? ", held there by a tuck" : "") << ";";
   return o.str();
 }
 
@@ -125,9 +136,14 @@ std::string programOf(const Swatch& s) {
   for (int c = 0; c < s.courses; ++c) {
     for (const Cable& cb : s.cables) {
       if (cb.course != c) continue;
-      for (int k = 0; k < 4; ++k) back(cb.first + k);
-      const auto right = [&] { home(cb.first, cb.first + 2), home(cb.first + 1, cb.first + 3); };
-      const auto left = [&] { home(cb.first + 2, cb.first), home(cb.first + 3, cb.first + 1); };
+      const int w = cb.width;
+      for (int k = 0; k < 2 * w; ++k) back(cb.first + k);
+      const auto right = [&] {
+        for (int k = 0; k < w; ++k) home(cb.first + k, cb.first + w + k);
+      };
+      const auto left = [&] {
+        for (int k = 0; k < w; ++k) home(cb.first + w + k, cb.first + k);
+      };
       if (cb.leftFront) right(), left();
       else left(), right();
     }
@@ -143,8 +159,9 @@ std::string programOf(const Swatch& s) {
     const bool minus = c % 2 == 0;
     for (int k = 0; k < n; ++k) {
       const int j = minus ? n - k : k + 1;
-      const bool tuck = std::any_of(s.decreases.begin(), s.decreases.end(),
-                                    [&](const Decrease& d) { return d.tuck && d.course == c + 1 && d.needle == j; });
+      const bool tuck = std::any_of(s.decreases.begin(), s.decreases.end(), [&](const Decrease& d) {
+        return (d.tuck && d.course == c + 1 && d.needle == j) || (d.tuckThere && d.course == c && d.needle + d.shift == j);
+      });
       o << (tuck ? "tuck " : "knit ") << (minus ? "- f" : "+ f") << j << " 3\n";
     }
   }
@@ -174,14 +191,16 @@ Swatch randomSwatch(std::mt19937& rng) {
     const int tries = std::uniform_int_distribution<int>(1, 3)(rng);
     for (int t = 0; t < tries; ++t) {
       const bool cable = std::bernoulli_distribution(0.5)(rng);
-      const int width = cable ? 4 : 2;
+      // A cable's groups are two, three or four loops wide (2×2 twice as often as each other).
+      const int groups = cable ? std::max(2, std::uniform_int_distribution<int>(1, 4)(rng)) : 1;
+      const int width = 2 * groups;
       const int first = std::uniform_int_distribution<int>(2, s.needles - width)(rng);
       bool free = true;
       for (int k = first - 1; k <= first + width; ++k) free = free && !used[static_cast<size_t>(k)];
       if (!free) continue;
       for (int k = first; k < first + width; ++k) used[static_cast<size_t>(k)] = 1;
       if (cable) {
-        s.cables.push_back({c, first, std::bernoulli_distribution(0.5)(rng)});
+        s.cables.push_back({c, first, std::bernoulli_distribution(0.5)(rng), groups});
       } else {
         const int shift = std::bernoulli_distribution(0.5)(rng) ? 1 : -1;
         const bool movedFirst = std::bernoulli_distribution(0.5)(rng);
@@ -248,11 +267,25 @@ double clearance(const Fabric& f, double floor, std::string* where = nullptr, in
       }
     return l;
   };
-  constexpr int kCoarse = 24, kFine = 240;
-  double coarseStep = 0.0;
+  // Samples a cell: at least 24 coarse (240 fine) ones, more along a long cell (a wide cable's
+  // loop is three times a jersey loop's length), so that the steps stay under about 0.8·d (0.08·d).
+  constexpr int kCoarse = 24, kFine = 10;
+  const double yarn = f.loop().yarnDiameter;
   std::vector<std::vector<std::vector<Vec3>>> coarse(static_cast<size_t>(f.courses()));
+  std::vector<std::vector<double>> coarseSteps(static_cast<size_t>(f.courses()));
+  std::vector<std::vector<int>> counts(static_cast<size_t>(f.courses()));
   for (int i = 0; i < f.courses(); ++i)
-    for (int k = 0; k < n; ++k) coarse[static_cast<size_t>(i)].push_back(samples(i, k, kCoarse, coarseStep));
+    for (int k = 0; k < n; ++k) {
+      double step = 0.0;
+      const auto rough = samples(i, k, 4 * kCoarse, step);
+      double length = 0.0;
+      for (size_t q = 1; q < rough.size(); ++q) length += (rough[q] - rough[q - 1]).norm();
+      const int count = std::max(kCoarse, static_cast<int>(std::ceil(length / (0.8 * yarn))));
+      step = 0.0;
+      coarse[static_cast<size_t>(i)].push_back(samples(i, k, count, step));
+      coarseSteps[static_cast<size_t>(i)].push_back(step);
+      counts[static_cast<size_t>(i)].push_back(count);
+    }
   const double reach = f.loop().loopHeight + 2.0 * f.loop().courseSpacing;
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < f.courses(); ++i)
@@ -263,10 +296,12 @@ double clearance(const Fabric& f, double floor, std::string* where = nullptr, in
           if (same && b < a) continue;
           const double d = least(coarse[static_cast<size_t>(i)][static_cast<size_t>(a)],
                                  coarse[static_cast<size_t>(j)][static_cast<size_t>(b)], b - a, same).d;
+          const double coarseStep = std::max(coarseSteps[static_cast<size_t>(i)][static_cast<size_t>(a)],
+                                             coarseSteps[static_cast<size_t>(j)][static_cast<size_t>(b)]);
           if (d - 2.0 * coarseStep >= std::min(best, floor)) continue;
           double fineStep = 0.0;
-          const auto pa = samples(i, a, kFine, fineStep);
-          const auto pb = samples(j, b, kFine, fineStep);
+          const auto pa = samples(i, a, kFine * counts[static_cast<size_t>(i)][static_cast<size_t>(a)], fineStep);
+          const auto pb = samples(j, b, kFine * counts[static_cast<size_t>(j)][static_cast<size_t>(b)], fineStep);
           const Least fine = least(pa, pb, b - a, same);
           const double bound = fine.d - fineStep;
           if (sampled && fine.d < *sampled) *sampled = fine.d;
@@ -296,9 +331,11 @@ double clearance(const Fabric& f, double floor, std::string* where = nullptr, in
 void checkCable(const Fabric& f, const Cable& cb, const std::string& what) {
   const int course = cb.course - 1;
   const int w = cb.first - 1;  // wale of needle f(first)
-  const std::array<int, 2> leftPair{w, w + 1}, rightPair{w + 2, w + 3};
-  const auto& front = cb.leftFront ? leftPair : rightPair;
-  const auto& back = cb.leftFront ? rightPair : leftPair;
+  const int n = cb.width;
+  std::vector<int> leftGroup, rightGroup;
+  for (int k = 0; k < n; ++k) leftGroup.push_back(w + k), rightGroup.push_back(w + n + k);
+  const auto& front = cb.leftFront ? leftGroup : rightGroup;
+  const auto& back = cb.leftFront ? rightGroup : leftGroup;
   int crossings = 0;
   for (const int a : front)
     for (const int b : back) {
@@ -309,11 +346,11 @@ void checkCable(const Fabric& f, const Cable& cb, const std::string& what) {
             << b << " (behind), course " << course << ", u " << x.ua << " / " << x.ub;
       }
     }
-  EXPECT_GE(crossings, 4) << what << ": the cable's two pairs should cross, course " << course << " wales " << w
-                          << ".." << w + 3;
+  EXPECT_GE(crossings, n * n) << what << ": the cable's two groups should cross, course " << course << " wales " << w
+                              << ".." << w + 2 * n - 1;
   // Each loop above pulls through the head that came to its needle.
-  for (int k = 0; k < 4; ++k) {
-    const int from = w + k, to = k < 2 ? from + 2 : from - 2;
+  for (int k = 0; k < 2 * n; ++k) {
+    const int from = w + k, to = k < n ? from + n : from - n;
     const auto xs = test::crossings(cellStretch(f, course + 1, to), headOf(f, course, from));
     EXPECT_GE(xs.size(), 2u) << what << ": the loop above wale " << to << " should cross the head moved from " << from;
     for (const Crossing& x : xs)
@@ -330,7 +367,43 @@ void checkNoHeadBelow(const Fabric& f, int course, int wale, const std::string& 
         << " crosses the head of the loop made at wale " << w << " below it";
 }
 
+// A loop moved onto a needle that then tucks (Decrease::tuckThere): it is drawn on that needle,
+// as tall as the loop held there with it, and the loop above pulls through all three heads.
+void checkHeldThere(const Fabric& f, const Decrease& d, const std::string& what) {
+  const int course = d.course - 1;
+  const int moved = d.needle - 1, to = moved + d.shift;
+  const double dy = f.loop().yarnDiameter;
+  const Stretch above = cellStretch(f, course + 2, to);
+  for (const auto& [row, from] : std::vector<std::array<int, 2>>{{course, moved}, {course, to}, {course + 1, to}}) {
+    const auto xs = test::crossings(above, headOf(f, row, from));
+    EXPECT_GE(xs.size(), 2u) << what << ": the loop above wale " << to << " should cross the head of loop (" << row
+                             << ", " << from << ")";
+    for (const Crossing& x : xs)
+      EXPECT_GT(x.za, x.zb + 0.5 * dy) << what << ": the loop above wale " << to << " lies behind the head of loop ("
+                                       << row << ", " << from << ")";
+  }
+  const auto xs = apartCrossings(cellStretch(f, course, moved), cellStretch(f, course, to));
+  EXPECT_GE(xs.size(), 1u) << what << ": the stacked loops should cross";
+  for (const Crossing& x : xs) {
+    const double front = d.movedFirst ? x.za : x.zb, back = d.movedFirst ? x.zb : x.za;
+    EXPECT_GT(front, back + 0.5 * dy) << what << ": the loop that arrived first lies behind the other at u " << x.ua
+                                      << " / " << x.ub;
+  }
+  // Its head is over the needle it went to, as high as the head of the loop held with it.
+  const auto headTop = [&](int wale) {
+    const std::array<double, 2> range = test::headRange(f, course, 0, wale);
+    return f.coursePoint(course, 0.5 * (range[0] + range[1]));
+  };
+  const Vec3 head = headTop(moved), beside = headTop(to);
+  EXPECT_GT(head.x() / f.loop().loopWidth, to + 0.2) << what << ": the moved loop's head is not over wale " << to;
+  EXPECT_LT(head.x() / f.loop().loopWidth, to + 0.8) << what << ": the moved loop's head is not over wale " << to;
+  EXPECT_NEAR(head.y(), beside.y(), 0.1 * f.loop().loopHeight) << what << ": the moved loop is not held as tall";
+  // The emptied needle's loop has no head to pass through: the moved one is not there.
+  checkNoHeadBelow(f, course + 1, moved, what);
+}
+
 void checkDecrease(const Fabric& f, const Decrease& d, const std::string& what) {
+  if (d.tuckThere) return checkHeldThere(f, d, what);
   const int course = d.course - 1;
   const int moved = d.needle - 1, to = moved + d.shift;
   // The loop above crosses every head that ended on its needle (a moved tuck's and the loop held
@@ -394,7 +467,8 @@ void checkLegsThroughHeads(const Fabric& f, const std::string& what) {
           EXPECT_GT(x.za, x.zb) << what << ": loop (" << i << ", " << w << ") lies behind the head of loop ("
                                 << row << ", " << v << ") at u " << x.ua;
       };
-      for (int v = std::max(0, w - 3); v <= std::min(f.wales() - 1, w + 3); ++v) {
+      // A 4×4 cable's loops come from four wales away.
+      for (int v = std::max(0, w - 5); v <= std::min(f.wales() - 1, w + 5); ++v) {
         const CellMove& m = moves.at(i - 1, v);
         if (v + (m.held > 0 ? 0 : m.shift) != w) continue;
         through(i - 1, v);
@@ -412,7 +486,10 @@ void checkSwatch(const Fabric& f, const Swatch& s, const std::string& what,
   test::checkCoursesC2(f, what);
   const double d = f.loop().yarnDiameter;
   std::string where;
-  const double gap = clearance(f, fraction * d, &where);
+  // A cable's loop spans its shift and one wale more: compare cells as far apart.
+  int wales = 4;
+  for (const Cable& cb : s.cables) wales = std::max(wales, cb.width + 2);
+  const double gap = clearance(f, fraction * d, &where, wales);
   if (std::getenv("KNITSIM_MOVES_CLEARANCE")) std::cout << what << ": clearance " << gap / d << " d at " << where << "\n";
   EXPECT_GE(gap, fraction * d) << what << ": yarns come within " << gap << " mm (d = " << d << "), "
                                          << where;
@@ -438,7 +515,7 @@ TEST(KnitoutMoves, GraphGivesEachMovedLoopItsShiftAndCrossingOrder) {
     std::vector<int> shift(static_cast<size_t>(s.courses * s.needles), 0);
     const auto at = [&](int course, int wale) -> int& { return shift[static_cast<size_t>(course * s.needles + wale)]; };
     for (const Cable& cb : s.cables)
-      for (int k = 0; k < 4; ++k) at(cb.course - 1, cb.first - 1 + k) = k < 2 ? 2 : -2;
+      for (int k = 0; k < 2 * cb.width; ++k) at(cb.course - 1, cb.first - 1 + k) = k < cb.width ? cb.width : -cb.width;
     for (const Decrease& d : s.decreases) {
       at(d.course - 1, d.needle - 1) = d.shift;
       if (d.tuck) at(d.course - 2, d.needle - 1) = d.shift;  // the loop held under the tuck goes too
@@ -448,7 +525,7 @@ TEST(KnitoutMoves, GraphGivesEachMovedLoopItsShiftAndCrossingOrder) {
         EXPECT_EQ(moves->at(i, j).shift, at(i, j)) << what << ": course " << i << ", wale " << j;
     for (const Cable& cb : s.cables) {
       const CellMove& left = moves->at(cb.course - 1, cb.first - 1);
-      const CellMove& right = moves->at(cb.course - 1, cb.first + 1);
+      const CellMove& right = moves->at(cb.course - 1, cb.first - 1 + cb.width);
       EXPECT_EQ(left.ranks, 2) << what;
       EXPECT_EQ(left.rank, cb.leftFront ? 0 : 1) << what;
       EXPECT_EQ(right.rank, cb.leftFront ? 1 : 0) << what;
@@ -484,12 +561,15 @@ TEST(KnitoutMoves, HandWrittenProgramsCrossStackAndLeaveHoles) {
       {"decrease-left.k", {10, 8, {}, {{3, 6, -1, true}}}},
       {"decrease-right.k", {10, 8, {}, {{3, 5, 1, false}}}},
       {"cable-2x2.k", {14, 14, {{3, 3, true}, {3, 9, false}, {9, 3, true}, {9, 9, false}}, {}}},
+      {"cable-3x3.k", {18, 14, {{3, 3, true, 3}, {3, 11, false, 3}, {9, 3, true, 3}, {9, 11, false, 3}}, {}}},
+      {"cable-4x4.k", {22, 14, {{3, 3, true, 4}, {3, 13, false, 4}, {9, 3, true, 4}, {9, 13, false, 4}}, {}}},
   };
   for (const auto& [name, s] : programs) {
     const Fabric f = knitoutFabric(kData / name);
     ASSERT_EQ(f.courses(), s.courses) << name;
     ASSERT_EQ(f.wales(), s.needles) << name;
-    checkSwatch(f, s, name, s.cables.empty() ? kClearanceFraction : kCableClearanceFraction);
+    const bool wide = std::any_of(s.cables.begin(), s.cables.end(), [](const Cable& c) { return c.width > 2; });
+    checkSwatch(f, s, name, s.cables.empty() ? kClearanceFraction : wide ? kWideCableClearanceFraction : kCableClearanceFraction);
   }
   // Twice f5 onto f4 and f6 onto f7 (body courses 2 and 6), then f5 and f6 knitted empty.
   const Fabric eyelet = knitoutFabric(kData / "eyelet.k");
@@ -534,6 +614,40 @@ TEST(KnitoutMoves, TucksMoveWithTheLoopHeldUnderThem) {
   }
 }
 
+TEST(KnitoutMoves, LoopMovedFirstIsHeldOnItsNewNeedle) {
+  // A loop moved onto its neighbour, which then tucks for a course: the loop goes over in its own
+  // course and is held there with the neighbour's loop and the tuck. Seeded random swatches, both
+  // ways and orders, over stitch lengths 2.4 to 3.4 mm.
+  std::mt19937 rng(testSeed(75));
+  TempDir dir;
+  for (int trial = 0; trial < (kOptimizedBuild ? 6 : 2); ++trial) {
+    Swatch s{std::uniform_int_distribution<int>(10, 14)(rng), 8, {}, {}};
+    for (const int course : {2, 5}) {
+      const int shift = std::bernoulli_distribution(0.5)(rng) ? 1 : -1;
+      const int first = std::uniform_int_distribution<int>(2, s.needles - 2)(rng);
+      Decrease d{course, shift > 0 ? first : first + 1, shift, std::bernoulli_distribution(0.5)(rng)};
+      d.tuckThere = true;
+      s.decreases.push_back(d);
+    }
+    const fs::path program = dir.path() / ("held" + std::to_string(trial) + ".k");
+    std::ofstream(program) << programOf(s);
+    FabricSpec spec;
+    const double stitch = std::uniform_real_distribution<double>(2.4, 3.4)(rng);
+    setSpecField(spec, "stitch_length", std::to_string(stitch));
+    const Fabric f = knitoutFabric(program, spec);
+    const std::string what = describe(s) + " stitch length " + std::to_string(stitch);
+    ASSERT_TRUE(f.spec().loopMoves) << what;
+    for (const Decrease& d : s.decreases) {
+      const CellMove& m = f.spec().loopMoves->at(d.course - 1, d.needle - 1);
+      EXPECT_EQ(m.shift, d.shift) << what;
+      EXPECT_EQ(m.held, 0) << what << ": its own needle does not hold it";
+      EXPECT_TRUE(m.stacked) << what;
+      EXPECT_EQ(f.stitch(d.course, d.needle - 1 + d.shift).type, StitchType::Tuck) << what;
+    }
+    checkSwatch(f, s, what, kHeldThereClearanceFraction);
+  }
+}
+
 TEST(KnitoutMoves, RandomSwatchesKeepTheirInvariants) {
   std::mt19937 rng(testSeed(72));
   TempDir dir;
@@ -548,6 +662,28 @@ TEST(KnitoutMoves, RandomSwatchesKeepTheirInvariants) {
     setSpecField(spec, "stitch_length", std::to_string(stitch));
     const Fabric f = knitoutFabric(program, spec);
     checkSwatch(f, s, describe(s) + " stitch length " + std::to_string(stitch));
+  }
+}
+
+TEST(KnitoutMoves, WideCablesCrossClear) {
+  // Seeded random swatches of one 3×3 or 4×4 cable (three or four loops a group, leaning three or
+  // four pitches), either group in front, over stitch lengths 2.4 to 3.6 mm: the crossing order,
+  // the heads on their needles, C² courses and the clearance (docs/knitout.md).
+  std::mt19937 rng(testSeed(74));
+  TempDir dir;
+  const int trials = kOptimizedBuild ? 8 : 2;
+  for (int trial = 0; trial < trials; ++trial) {
+    const int width = 3 + trial % 2;
+    Swatch s{std::uniform_int_distribution<int>(2 * width + 4, 2 * width + 6)(rng), 6, {}, {}};
+    const int first = std::uniform_int_distribution<int>(2, s.needles - 2 * width)(rng);
+    s.cables.push_back({3, first, std::bernoulli_distribution(0.5)(rng), width});
+    const fs::path program = dir.path() / ("wide" + std::to_string(trial) + ".k");
+    std::ofstream(program) << programOf(s);
+    FabricSpec spec;
+    const double stitch = std::uniform_real_distribution<double>(2.4, 3.6)(rng);
+    setSpecField(spec, "stitch_length", std::to_string(stitch));
+    checkSwatch(knitoutFabric(program, spec), s, describe(s) + " stitch length " + std::to_string(stitch),
+                kWideCableClearanceFraction);
   }
 }
 

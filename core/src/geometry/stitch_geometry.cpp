@@ -53,8 +53,49 @@ constexpr double kCableFrontRise = 2.1;     // the front group over the rear one
 constexpr double kCableLegApart = 0.44;     // each leg forward or back, in d
 constexpr double kCableBehindForward = 1.0; // the loop behind in the lean near its head, in d
 
+// A wider cable (three or more loops leaning side by side, or a lean of more than two pitches):
+// its legs lean three or four pitches within about half of H, a few degrees from horizontal, so
+// parallel legs of neighbouring loops lie close together in the fabric's plane and the depth
+// offsets must hold wherever they lean (docs/knitout.md gives the clearances):
+// - every leg leans alike (no earlier leading leg: a lead of 0.03·H, which parts one loop's legs,
+//   puts a leading leg of three or four pitches over the next loop's trailing leg);
+// - the z offsets are in by P1, below the lean's start (coming in over the lean, they left the
+//   legs at one depth where they begin to cross each other), and held to the end of the lean,
+//   going out over the head only;
+// - near its top the rear group moves forward as a whole (its trailing legs back to the knit's z
+//   over the feet of the course above, its leading legs as far again in front), so that its legs
+//   still alternate in depth;
+// - its cell's parameters are centripetal (the square root of the chord), which keeps the curve
+//   close to the polyline of its points where the leg turns from standing to leaning (with chord
+//   length it ran level there for more than a pitch, onto the next loop's leg).
+constexpr double kWideDepthFrom = 0.04;    // the z offsets come in from P9's height
+constexpr double kWideDepthFull = 0.2035;  // up to P1's, of H
+constexpr double kWideParameterPower = 0.5;
+
+bool wideCable(const CellMove& move) {
+  return move.shift != 0 && move.ranks > 1 && !move.stacked && (move.abreast > 2 || std::abs(move.shift) > 2);
+}
+
+void moveWideCablePoint(Vec3& p, double fx, double fy, const CellMove& move, const LoopParameters& loop,
+                        int side, double leave, double done) {
+  const double w = loop.loopWidth, d = loop.yarnDiameter;
+  const bool leading = (fx < 0.5) == (move.shift < 0);
+  const double t = std::clamp((fy - leave) / (done - leave), 0.0, 1.0);
+  const double lean = (1.0 - kCableLinear) * smoothstep(t) + kCableLinear * t;
+  p.x() += move.shift * w * lean - kCableNarrowing * (fx - 0.5) * w * lean * std::abs(move.shift) / 2.0;
+
+  const double gone = smoothstep((fy - done) / (kCableDepthGone - done));
+  const double over = smoothstep((fy - kWideDepthFrom) / (kWideDepthFull - kWideDepthFrom)) * (1.0 - gone);
+  const double top = smoothstep((fy - kCableTop) / kCableTopIn);
+  double z = move.rank == 0 ? kCableFrontRise * over : 0.0;
+  z += (leading ? kCableLegApart : -kCableLegApart) * over;
+  if (move.rank > 0) z += kCableLegApart * top * (1.0 - gone);
+  p.z() += side * d * z;
+}
+
 void moveCablePoint(Vec3& p, double fx, double fy, const CellMove& move, const LoopParameters& loop,
                     int side, double leave, double done) {
+  if (wideCable(move)) return moveWideCablePoint(p, fx, fy, move, loop, side, leave, done);
   const double w = loop.loopWidth, d = loop.yarnDiameter;
   const bool leading = (fx < 0.5) == (move.shift < 0);
   const double start = leave + (leading ? -kCableLegLead : kCableLegLead);
@@ -74,8 +115,13 @@ void moveCablePoint(Vec3& p, double fx, double fy, const CellMove& move, const L
 
 }  // namespace
 
-void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
-                    const LoopParameters& loop, StitchType type, int side) {
+namespace {
+
+// moveLoopPoints for a loop that may be held on its new needle: heldThere courses of tucks or
+// misses there after it went over (a loop moved first and then held: coursePaths draws it that
+// much taller).
+void moveHeldLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
+                        const LoopParameters& loop, StitchType type, int side, int heldThere) {
   if (move.shift == 0 && move.ranks <= 1) return;
   if (type == StitchType::Miss) throw InvalidInputError("moveLoopPoints: a miss makes a float, not a loop");
   const bool cable = move.shift != 0 && move.ranks > 1 && !move.stacked;
@@ -84,12 +130,20 @@ void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& m
   // loop above meets the head. A loop held k courses (H + kC tall) moves after them, with the
   // tucks above it: its legs stand on its own needle past its neighbours' heads and lean where a
   // loop of the tucks' course would, kC higher (so it does not cut through the heads beside it).
-  const double h = loop.loopHeight, height = h + move.held * loop.courseSpacing;
+  // A loop moved first and then held on its new needle leans where an ordinary one would, as
+  // high as an ordinary loop's P3 and P5, and stands on that needle above, as tall as the loops
+  // held with it.
+  // The loops that stay in such a stack, held too, go behind where that loop leans: in their own
+  // course (a loop moved after they were held leans, and sinks, later).
+  const bool early = heldThere > 0 || (move.shift == 0 && move.stacked && move.held > 0);
+  const int late = early ? 0 : move.held;
+  const double h = loop.loopHeight, height = h + (move.held + heldThere) * loop.courseSpacing;
   const double leave = (std::clamp(h - loop.courseSpacing - (cable ? kCableLeaveBelow : 0.08) * h, 0.0, 0.6 * h) +
-                        move.held * loop.courseSpacing) / height;
+                        late * loop.courseSpacing) / height;
   // A held loop's head, wider than the loop above's feet at their height, is over by the top of
   // the loop below the child (measured: the child's feet came within 0.28·d of it leaning to 0.7).
-  const double done = leave + (move.held > 0 ? 0.5 : 0.7) * (1.0 - leave);
+  const double top = (h + late * loop.courseSpacing) / height;
+  const double done = leave + (late > 0 ? 0.5 : 0.7) * (top - leave);
   const double d = loop.yarnDiameter;
   for (int k = 0; k < kCellDataPoints; ++k) {
     const double fx = kTableI[idx(kPathOrder[idx(k)])][0];
@@ -123,6 +177,13 @@ void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& m
       p.z() += 1.5 * side * d * over;
     }
   }
+}
+
+}  // namespace
+
+void moveLoopPoints(std::array<Vec3, kCellDataPoints>& points, const CellMove& move,
+                    const LoopParameters& loop, StitchType type, int side) {
+  moveHeldLoopPoints(points, move, loop, type, side, 0);
 }
 
 std::array<Vec3, kCellDataPoints> loopCellPoints(StitchType type, const LoopParameters& loop,
@@ -234,9 +295,14 @@ std::vector<std::vector<CoursePath>> coursePaths(const StitchPattern& pattern,
           // A tuck lies on the side of the loop that pulls it through, on the needle it is moved to.
           const int to = moves ? j + moves->at(i, j).shift : j;
           const int side = pattern.nextLoopAbove(i, to) == StitchType::Purl ? -1 : 1;
-          auto cell = loopCellPoints(type, loop, held, side, displacements);
+          // A loop moved and not held on its own needle is pulled through in the next course, or,
+          // when its new needle tucks or misses first (knitout::loopMoves), held there with them.
+          const int heldThere = moves && moves->at(i, j).shift != 0 && moves->at(i, j).held == 0
+                                    ? pattern.heldCourses(i, to) : 0;
+          auto cell = loopCellPoints(type, loop, held + heldThere, side, displacements);
           if (moves)
-            moveLoopPoints(cell, moves->at(i, j), loop, type, type == StitchType::Purl ? -1 : type == StitchType::Knit ? 1 : side);
+            moveHeldLoopPoints(cell, moves->at(i, j), loop, type,
+                               type == StitchType::Purl ? -1 : type == StitchType::Knit ? 1 : side, heldThere);
           for (int k = 0; k < kCellDataPoints; ++k) out[k] = corner + cell[idx(k)];
         }
       }
@@ -251,7 +317,8 @@ std::vector<std::vector<CoursePath>> coursePaths(const StitchPattern& pattern,
           const size_t a = idx(j) * kCellDataPoints + idx(k);
           const Vec3 next = (a + 1 < path.dataPoints.size()) ? path.dataPoints[a + 1]
                                                              : path.dataPoints[0] + drift;
-          const double chord = (next - path.dataPoints[a]).norm();
+          double chord = (next - path.dataPoints[a]).norm();
+          if (moves && wideCable(moves->at(i, j))) chord = std::pow(chord, kWideParameterPower);
           if (!(chord > 0.0))
             throw InvalidParameterError("pattern", "course " + std::to_string(i) + ", wale " +
                                                        std::to_string(j) +
