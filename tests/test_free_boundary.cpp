@@ -2,8 +2,8 @@
 // finite differences, the tiled start being the relaxed repeat (every cell's length the repeat's,
 // the interior at rest where only the edges have forces), the same energy on one thread or two
 // and with the contact's kept candidate list as with a fresh search, the bordered Hessian the
-// Newton solver factorises, the cast-on and bind-off yarns enclosed by every edge loop and
-// starting clear of the fabric, and the sizes relaxFree refuses.
+// Newton solver factorises, the cast-on and bind-off yarns enclosed by every edge loop (jersey,
+// garter, rib) and starting clear of the fabric, and the sizes relaxFree refuses.
 
 #include <gtest/gtest.h>
 
@@ -288,7 +288,9 @@ std::vector<Vec3> loopPart(const CoursePath& path, double shift, double u0, doub
 TEST(FreeBoundary, EdgeLoopsHoldTheBindOffAndCastOnYarns) {
   if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a repeat: the optimised build only";
   const LoopParameters loop;
-  for (const std::string name : {"jersey", "garter"}) {
+  // Rib's knit and purl loops face opposite ways (a layer apart in z, overlapping in x): the
+  // yarn's sides follow them.
+  for (const std::string name : {"jersey", "garter", "rib-1x1"}) {
     const int m = 4, n = 6;
     const StitchPattern pattern(builtinPattern(name));
     mechanics::FreeFabricEnergy energy(pattern, loop, loop.yarnDiameter, repeatOf(name), m, n);
@@ -402,6 +404,31 @@ TEST(FreeBoundary, HeldJerseyRelaxesToRestCurledAsJerseyIs) {
   EXPECT_GT(r.curl.bottomCurvature, 0.0) << state;
   EXPECT_GT(r.bendingEnergy, 0.2 * start.bendingEnergy) << state;
   EXPECT_LT(r.width, 1.5 * start.width) << state;
+}
+
+// A held 4 × 4 rib-1x1 (its holding yarns through knit and purl loops) starts clear and relaxes
+// to the stopping rule. Its shape is not checked: at rest it is no longer a rib (the courses
+// have come apart into a tangle, 2.0 mm wide at the start and 2.9 at rest, the bending energy a
+// sixth of the start's), which docs/validation.md ("Free edges") records; it does not stay flat.
+TEST(FreeBoundary, HeldRibRelaxesToTheStoppingRule) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a 4 x 4 fabric: the optimised build only";
+  const LoopParameters loop;
+  const StitchPattern rib(builtinPattern("rib-1x1"));
+  FreeRelaxOptions options;
+  options.threads = 1;
+  options.throwOnFailure = false;
+  const FreeRelaxation r = relaxFree(rib, loop, loop.yarnDiameter, std::nullopt, 4, 4, options);
+  const std::string state =
+      "4 x 4 rib-1x1, " + std::to_string(r.iterations) + " iterations: RMS gradient " +
+      std::to_string(r.gradientRms) + " (tolerance " + std::to_string(r.gradientTolerance) +
+      "), stretch " + std::to_string(r.maxStretch) + ", clearance " + std::to_string(r.clearance) +
+      " mm, width " + std::to_string(r.width) + " mm, curl side " + std::to_string(r.curl.side) +
+      ", top " + std::to_string(r.curl.top) + ", bottom " + std::to_string(r.curl.bottom) + " mm";
+  EXPECT_TRUE(r.converged) << state;
+  EXPECT_LE(r.gradientRms, r.gradientTolerance) << state;
+  EXPECT_LT(r.maxStretch, options.maxStretch) << state;
+  EXPECT_GE(r.clearance, loop.yarnDiameter * (1.0 - options.clearanceTolerance)) << state;
+  EXPECT_EQ(r.paths.size(), 4u);
 }
 
 TEST(FreeBoundary, RefusesFabricsOutsideItsSizes) {

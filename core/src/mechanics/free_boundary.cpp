@@ -683,14 +683,16 @@ class FreeEnergy {
 
 // A holding yarn (see the header comment): an open yarn through the edge loops of `course`, the
 // bind-off drawthread under the heads (top) or the cast-on yarn over the sinker loops (bottom).
-// Its path at the start: a line at a yarn diameter and a third inside each head (sinker loop),
-// passing each leg it crosses in front or behind at 1.12 d from the leg's centreline, the sides
-// chosen so that the two legs of every head (sinker loop) lie on opposite sides of it, so the loop
-// encloses it, and so that it changes side only inside those loops, where there is room for it
-// (between the legs of neighbouring loops there is not). Between those crossings it runs on a
-// half-cosine in y and z; its control points are that path at their Greville abscissae, 16 a
-// loop, its cells one a loop (held at their start length: inextensible).
-void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, double d,
+// Its path at the start: a line inside each head (sinker loop), passing each leg it crosses in
+// front or behind, along the leg's normal, the sides chosen so that the two legs of every head
+// (sinker loop) lie on opposite sides of it, so the loop encloses it, and so that it changes side
+// only where there is room for it: inside those loops, not between the legs of neighbouring
+// loops. The loops may face either way (a rib's knit and purl loops, a layer apart in z and
+// overlapping in x): the sides are those of jersey where they clear the course, otherwise
+// searched (below). Between those crossings it runs on a half-cosine in y and z; its control
+// points are that path at their Greville abscissae, 16 a loop, its cells one a loop (held at
+// their start length: inextensible).
+void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, double d, int columns,
                     std::vector<V3>& controls, std::vector<double>& targets, double L) {
   int yarn = -1;
   for (size_t yi = 0; yi < energy.yarns.size() && yarn < 0; ++yi)
@@ -703,51 +705,87 @@ void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, dou
   // Sampled points of each cell.
   std::vector<std::vector<std::array<V3, 3>>> cell(idx(wales));
   std::vector<std::vector<double>> cellU(idx(wales));
-  double lowest = kInf;
   for (int j = 0; j < wales; ++j)
     for (int k = 0; k <= kSteps; ++k) {
       const double u = U(kCellDataPoints * j) + (U(kCellDataPoints * (j + 1)) - U(kCellDataPoints * j)) * k / kSteps;
       cell[idx(j)].push_back(energy.curvePoint(x, yarn, u));
       cellU[idx(j)].push_back(u);
-      lowest = std::min(lowest, cell[idx(j)].back()[0].y());
     }
   struct Node {
     double x = 0.0, y = 0.0, z = 0.0;
   };
+  // Each loop's two leg crossings of its line: the point and the unit normal, in the plane
+  // across the holding yarn (x = const), of the leg's tangent there, pointing to +z.
+  struct Leg {
+    V3 p;
+    Eigen::Vector2d normal;
+  };
+  std::vector<std::array<Leg, 2>> legs(idx(wales));
+  std::vector<double> lines(idx(wales));
+  const auto findLegs = [&](double depth) {
+    for (int j = 0; j < wales; ++j) {
+      const auto& pts = cell[idx(j)];
+      double highest = -kInf, low = kInf;
+      for (const auto& p : pts) highest = std::max(highest, p[0].y()), low = std::min(low, p[0].y());
+      // Bottom: above this loop's lowest point (a rib-2x2's loops do not reach as low as each other).
+      const double line = top ? highest - depth * d : low + depth * d;
+      lines[idx(j)] = line;
+      // The first crossing upwards (the left leg) and the last downwards (the right leg).
+      int up = -1, down = -1;
+      for (int k = 0; k < kSteps; ++k) {
+        const double a = pts[idx(k)][0].y(), b = pts[idx(k + 1)][0].y();
+        if (up < 0 && a < line && b >= line) up = k;
+        if (a >= line && b < line) down = k;
+      }
+      if (up < 0 || down < 0 || down <= up)
+        throw NumericalError("the holding yarn finds no loop to pass through in course " + std::to_string(course));
+      for (int side = 0; side < 2; ++side) {
+        const int k = side == 0 ? up : down;
+        const auto& a = pts[idx(k)];
+        const auto& b = pts[idx(k + 1)];
+        const double t = (line - a[0].y()) / (b[0].y() - a[0].y());
+        const V3 tangent = a[1] + t * (b[1] - a[1]);
+        Eigen::Vector2d normal(-tangent.z(), tangent.y());
+        normal.normalize();
+        if (normal.y() < 0.0) normal = -normal;  // pointing to +z
+        legs[idx(j)][idx(side)] = {a[0] + t * (b[0] - a[0]), normal};
+      }
+    }
+  };
+  // The sides, from b_j = ±1 a loop: the yarn passes 1.12 d off each leg's centreline along
+  // its normal, to +z or -z, b_j at loop j's left leg; at its right leg -b_j (top: so that the
+  // head encloses it) or -b_{j+1} (bottom: the sinker loop between loops j and j + 1 does).
+  // Nodes in x order (a rib's knit and purl loops overlap in x, a layer apart in z); a run of
+  // nodes on one side within 2 d of each other in x is taken at its outermost z, so that the
+  // yarn passes a cluster of legs of both layers (a rib's knit right leg between the purl's and
+  // the next knit's left legs) together rather than weaving between them, where there is no room.
   std::vector<Node> nodes;
-  for (int j = 0; j < wales; ++j) {
-    const auto& pts = cell[idx(j)];
-    double highest = -kInf;
-    for (const auto& p : pts) highest = std::max(highest, p[0].y());
-    const double line = top ? highest - 1.33 * d : lowest + 1.33 * d;
-    // The first crossing upwards (the left leg) and the last downwards (the right leg).
-    int up = -1, down = -1;
-    for (int k = 0; k < kSteps; ++k) {
-      const double a = pts[idx(k)][0].y(), b = pts[idx(k + 1)][0].y();
-      if (up < 0 && a < line && b >= line) up = k;
-      if (a >= line && b < line) down = k;
+  double delta = 1.12 * d;
+  const auto build = [&](const std::vector<double>& sides) {
+    const auto b = [&](int j) { return sides[idx(j % static_cast<int>(sides.size()))]; };
+    std::vector<std::pair<Node, double>> placed;
+    for (int j = 0; j < wales; ++j)
+      for (int leg = 0; leg < 2; ++leg) {
+        const double side = leg == 0 ? b(j) : top ? -b(j) : -b(j + 1);
+        const Leg& l = legs[idx(j)][idx(leg)];
+        placed.push_back({{l.p.x(), l.p.y() + side * delta * l.normal.x(), l.p.z() + side * delta * l.normal.y()}, side});
+      }
+    std::stable_sort(placed.begin(), placed.end(),
+                     [](const auto& a, const auto& c) { return a.first.x < c.first.x; });
+    for (size_t r = 0; r < placed.size();) {
+      size_t e = r + 1;
+      while (e < placed.size() && placed[e].second == placed[r].second &&
+             placed[e].first.x - placed[e - 1].first.x < 2.0 * d)
+        ++e;
+      size_t outer = r;
+      for (size_t k = r; k < e; ++k)
+        if ((placed[k].first.z - placed[outer].first.z) * placed[r].second > 0.0) outer = k;
+      for (size_t k = r; k < e; ++k) placed[k].first.y = placed[outer].first.y, placed[k].first.z = placed[outer].first.z;
+      r = e;
     }
-    if (up < 0 || down < 0 || down <= up)
-      throw NumericalError("the holding yarn finds no loop to pass through in course " + std::to_string(course));
-    // Sides: top, the left leg of loop j behind (-z) for even j; bottom, the left leg of loop j
-    // on the side opposite the right leg of loop j - 1 (the sinker loop between them), alternating.
-    const double left = j % 2 == 0 ? -1.0 : 1.0;
-    const double right = top ? -left : left;
-    for (const auto& [k, side] : {std::pair{up, left}, std::pair{down, right}}) {
-      const auto& a = pts[idx(k)];
-      const auto& b = pts[idx(k + 1)];
-      const double t = (line - a[0].y()) / (b[0].y() - a[0].y());
-      const V3 p = a[0] + t * (b[0] - a[0]);
-      const V3 tangent = a[1] + t * (b[1] - a[1]);
-      // Beside the leg, in the plane across the holding yarn (x = const): 1.12 d off the leg's
-      // centreline along the normal of its tangent there, towards +z (the face) or -z.
-      Eigen::Vector2d normal(-tangent.z(), tangent.y());
-      normal.normalize();
-      if (normal.y() < 0.0) normal = -normal;  // pointing to +z
-      const double delta = 1.12 * d;
-      nodes.push_back({p.x(), p.y() + side * delta * normal.x(), p.z() + side * delta * normal.y()});
-    }
-  }
+    nodes.clear();
+    for (const auto& q : placed) nodes.push_back(q.first);
+  };
   const double x0 = energy.curvePoint(x, yarn, U(0))[0].x();
   const double x1 = energy.curvePoint(x, yarn, U(kCellDataPoints * wales))[0].x();
   const auto path = [&](double px) {
@@ -761,6 +799,73 @@ void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, dou
     const double w = 0.5 * (1.0 - std::cos(std::numbers::pi * std::clamp(t, 0.0, 1.0)));
     return V3(px, a.y + w * (b.y - a.y), a.z + w * (b.z - a.z));
   };
+  // How close the path comes to its course's yarn (its points within 5 d of the lines).
+  std::vector<V3> near;
+  std::vector<V3> beside;  // the next course's (below the top, above the bottom)
+  for (size_t yi = 0; yi < energy.yarns.size(); ++yi) {
+    const FreeEnergy::Yarn& other = energy.yarns[yi];
+    if (other.holding || other.course != course + (top ? -1 : 1)) continue;
+    for (int k = 0; k <= kSteps * wales; ++k)
+      beside.push_back(energy.curvePoint(x, static_cast<int>(yi), U(0) + (U(kCellDataPoints * wales) - U(0)) * k / (kSteps * wales))[0]);
+  }
+  const auto nearPoints = [&] {
+    near.clear();
+    double lo = kInf, hi = -kInf;
+    for (int j = 0; j < wales; ++j) {
+      lo = std::min(lo, lines[idx(j)]), hi = std::max(hi, lines[idx(j)]);
+      for (const auto& p : cell[idx(j)])
+        if (std::abs(p[0].y() - lines[idx(j)]) < 5.0 * d) near.push_back(p[0]);
+    }
+    for (const V3& p : beside)
+      if (p.y() > lo - 5.0 * d && p.y() < hi + 5.0 * d) near.push_back(p);
+  };
+  const auto clearance = [&] {
+    double best = kInf;
+    const double lo = std::min(x0, nodes.front().x), hi = std::max(x1, nodes.back().x);
+    const int steps = 32 * wales;
+    for (int k = 0; k <= steps; ++k) {
+      const V3 q = path(lo + (hi - lo) * k / steps);
+      for (const V3& p : near) best = std::min(best, (p - q).squaredNorm());
+    }
+    return std::sqrt(best);
+  };
+  // Jersey's sides (b_j = -1 for even j: the yarn weaves with a period of two wales) on a line
+  // 1.33 d inside the loops, where they clear the course (and the next) by a diameter; otherwise
+  // the best clearing of the side choices periodic over two repeats of the pattern's columns
+  // (b_0 = -1, at most 2^11), of the offsets 1.12 to 1.4 d, on the shallowest line, from 1.33 to
+  // 2.66 d inside, where one clears: a rib's yarn, changing layers inside a knit and a purl
+  // head, passes under both heads' crowns, deeper than jersey's.
+  std::vector<double> sides{-1.0, 1.0};
+  findLegs(1.33);
+  nearPoints();
+  build(sides);
+  if (clearance() < d) {
+    const int period = std::min(2 * columns, 12);
+    std::vector<double> best = sides, trial(idx(period));
+    double bestClearance = clearance(), bestDepth = 1.33;
+    double bestDelta = delta;
+    for (const double depth : {1.33, 1.66, 2.0, 2.33, 2.66}) {
+      findLegs(depth);
+      nearPoints();
+      for (long bits = 0; bits < (1L << period); bits += 2)  // b_0 = -1: the tail turns clear
+        for (const double off : {1.12, 1.25, 1.4}) {
+          delta = off * d;
+          for (int j = 0; j < period; ++j) trial[idx(j)] = (bits >> j) & 1 ? 1.0 : -1.0;
+          build(trial);
+          const double c = clearance();
+          if (c > bestClearance) bestClearance = c, best = trial, bestDepth = depth, bestDelta = delta;
+        }
+      if (bestClearance >= d) break;  // the shallowest line that clears
+    }
+    findLegs(bestDepth);
+    nearPoints();
+    delta = bestDelta;
+    build(best);
+  }
+  // From the course's ends, or from outside its outermost legs where its loops reach beyond
+  // its ends (a rib's), so that the turns into it start clear of the loops.
+  const double from = nodes.front().x < x0 ? nodes.front().x - d : x0;
+  const double to = nodes.back().x > x1 ? nodes.back().x + d : x1;
   FreeEnergy::Yarn h;
   h.course = course;
   h.slot = -1;
@@ -774,7 +879,7 @@ void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, dou
   for (long k = -3; k <= spans + 3; ++k) h.knots.push_back(static_cast<double>(k) / kCellDataPoints);
   for (long k = -3; k < spans; ++k) {
     const double u = static_cast<double>(k + 2) / kCellDataPoints;  // Greville abscissa
-    controls.push_back(path(x0 + (x1 - x0) * u / wales) * L);
+    controls.push_back(path(from + (to - from) * u / wales) * L);
   }
   for (int j = 0; j < wales; ++j) targets.push_back(0.0);  // its start length, set with the samples
   energy.yarns.push_back(std::move(h));
@@ -1296,8 +1401,8 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
   for (size_t k = 0; k < startControls.size(); ++k) x.segment<3>(static_cast<Eigen::Index>(3 * k)) = startControls[k] / L;
   st.courseYarns = static_cast<int>(energy.yarns.size());
   if (options.holding && courses >= 2) {
-    addHoldingYarn(energy, x, courses - 1, true, d, startControls, targets, L);
-    addHoldingYarn(energy, x, 0, false, d, startControls, targets, L);
+    addHoldingYarn(energy, x, courses - 1, true, d, cols, startControls, targets, L);
+    addHoldingYarn(energy, x, 0, false, d, cols, startControls, targets, L);
     const auto rebuild = [&] {
       energy.variables = static_cast<int>(3 * startControls.size());
       x.resize(energy.variables);
