@@ -705,11 +705,13 @@ void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, dou
   // Sampled points of each cell.
   std::vector<std::vector<std::array<V3, 3>>> cell(idx(wales));
   std::vector<std::vector<double>> cellU(idx(wales));
+  double lowest = kInf;
   for (int j = 0; j < wales; ++j)
     for (int k = 0; k <= kSteps; ++k) {
       const double u = U(kCellDataPoints * j) + (U(kCellDataPoints * (j + 1)) - U(kCellDataPoints * j)) * k / kSteps;
       cell[idx(j)].push_back(energy.curvePoint(x, yarn, u));
       cellU[idx(j)].push_back(u);
+      lowest = std::min(lowest, cell[idx(j)].back()[0].y());
     }
   struct Node {
     double x = 0.0, y = 0.0, z = 0.0;
@@ -727,8 +729,9 @@ void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, dou
       const auto& pts = cell[idx(j)];
       double highest = -kInf, low = kInf;
       for (const auto& p : pts) highest = std::max(highest, p[0].y()), low = std::min(low, p[0].y());
-      // Bottom: above this loop's lowest point (a rib-2x2's loops do not reach as low as each other).
-      const double line = top ? highest - depth * d : low + depth * d;
+      // Bottom: above the fabric's lowest point, or this loop's where it sits higher (a rib-2x2's
+      // loops do not all reach as low).
+      const double line = top ? highest - depth * d : (low - lowest < 0.1 * d ? lowest : low) + depth * d;
       lines[idx(j)] = line;
       // The first crossing upwards (the left leg) and the last downwards (the right leg).
       int up = -1, down = -1;
@@ -761,7 +764,7 @@ void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, dou
   // the next knit's left legs) together rather than weaving between them, where there is no room.
   std::vector<Node> nodes;
   double delta = 1.12 * d;
-  const auto build = [&](const std::vector<double>& sides) {
+  const auto build = [&](const std::vector<double>& sides, bool runs) {
     const auto b = [&](int j) { return sides[idx(j % static_cast<int>(sides.size()))]; };
     std::vector<std::pair<Node, double>> placed;
     for (int j = 0; j < wales; ++j)
@@ -772,7 +775,7 @@ void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, dou
       }
     std::stable_sort(placed.begin(), placed.end(),
                      [](const auto& a, const auto& c) { return a.first.x < c.first.x; });
-    for (size_t r = 0; r < placed.size();) {
+    for (size_t r = 0; runs && r < placed.size();) {
       size_t e = r + 1;
       while (e < placed.size() && placed[e].second == placed[r].second &&
              placed[e].first.x - placed[e - 1].first.x < 2.0 * d)
@@ -838,7 +841,7 @@ void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, dou
   std::vector<double> sides{-1.0, 1.0};
   findLegs(1.33);
   nearPoints();
-  build(sides);
+  build(sides, false);  // jersey's path exactly (its runs' nodes agree to rounding)
   if (clearance() < d) {
     const int period = std::min(2 * columns, 12);
     std::vector<double> best = sides, trial(idx(period));
@@ -851,7 +854,7 @@ void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, dou
         for (const double off : {1.12, 1.25, 1.4}) {
           delta = off * d;
           for (int j = 0; j < period; ++j) trial[idx(j)] = (bits >> j) & 1 ? 1.0 : -1.0;
-          build(trial);
+          build(trial, true);
           const double c = clearance();
           if (c > bestClearance) bestClearance = c, best = trial, bestDepth = depth, bestDelta = delta;
         }
@@ -860,7 +863,7 @@ void addHoldingYarn(FreeEnergy& energy, const VecX& x, int course, bool top, dou
     findLegs(bestDepth);
     nearPoints();
     delta = bestDelta;
-    build(best);
+    build(best, true);
   }
   // From the course's ends, or from outside its outermost legs where its loops reach beyond
   // its ends (a rib's), so that the turns into it start clear of the loops.
@@ -1507,8 +1510,8 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
   if (options.holding && sampled < std::min(d * (1.0 - options.clearanceMargin), sampledRepeat))
     throw NumericalError("the cast-on, bind-off or selvedge yarns cannot start clear of this fabric: "
                          "clearance " + std::to_string(sampled * L) + " mm, d = " + std::to_string(d * L) +
-                         " mm (their path through the edge loops is built for loops of one side, as "
-                         "jersey's)");
+                         " mm (no path found through this pattern's edge loops clears them and "
+                         "the selvedge turns: rib-1x1 with 3 wales mod 4, rib-2x2, seed)");
   energy.floor = std::min(d * (1.0 - 0.5 * options.clearanceMargin), 0.999 * sampled);
   energy.activation = d * (1.0 + options.activation);
   energy.penalty = 1e4;
