@@ -408,8 +408,8 @@ TEST(FreeBoundary, HeldJerseyRelaxesToRestCurledAsJerseyIs) {
 
 // A held 4 × 4 rib-1x1 (its holding yarns through knit and purl loops) starts clear and relaxes
 // to the stopping rule. Its shape is not checked: at rest it is no longer a rib (the courses
-// have come apart into a tangle, 2.0 mm wide at the start and 2.9 at rest, the bending energy a
-// sixth of the start's), which docs/validation.md ("Free edges") records; it does not stay flat.
+// have come apart into a tangle, 2.0 mm wide at the start and 2.8 at rest, the bending energy
+// 15 % of the start's), which docs/validation.md ("Free edges") records; it does not stay flat.
 TEST(FreeBoundary, HeldRibRelaxesToTheStoppingRule) {
   if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a 4 x 4 fabric: the optimised build only";
   const LoopParameters loop;

@@ -77,7 +77,18 @@
 //   passing through it (tests/test_free_boundary.cpp measures the linking of every edge loop
 //   with its yarn). It changes side only inside those loops (between neighbouring loops' legs
 //   there is no room for a yarn), so it weaves with a period of two wales, as a drawthread run
-//   through live loops does; it is a drawthread, not a chain bind-off;
+//   through live loops does; it is a drawthread, not a chain bind-off. Those are jersey's sides
+//   (and garter's, whose edge courses are all knit or all purl), kept where they clear the
+//   course by a diameter. Where they do not (rib-1x1's knit and purl loops lie a layer apart in
+//   z and overlap in x, so that a knit head's right leg stands between the purl head's and the
+//   next knit head's left legs) the sides are searched: periodic over two repeats of the
+//   pattern's columns, each loop's two legs still on opposite sides, legs of one side within
+//   2 d in x passed together at the outermost of their offsets, the offset 1.12 to 1.4 d and the
+//   line 1.33 to 2.66 d inside the loops, the shallowest that clears. Through rib-1x1's top
+//   course it then weaves with a period of four wales, over the knit and purl legs of one
+//   cluster and under the next, changing layers inside a knit and a purl head (the line deeper
+//   than jersey's); through its bottom course, on jersey's sides, it runs between the layers. Where the loops reach beyond
+//   the course's ends (rib's) it starts a diameter outside its outermost legs;
 // - a selvedge turn at every course end: course i's yarn runs on into course i + 1's through a
 //   U outside the fabric (a Bézier leaving one end along its tangent and entering the other),
 //   welded to both ends (a stiff spring on the gap); the courses and turns are then one yarn for
@@ -91,17 +102,21 @@
 //   that no yarn has a free end. (They were tied there by ropes, without contact: the edge loops
 //   slid off them, and once a solver got far enough, a held 4 × 4 jersey came apart into rings,
 //   its bending energy 3 % of the start's; the same with the holding yarns clamped in place.)
-// The path of the holding yarns is built for edge loops whose legs face one way (jersey): through
-// rib's knit and purl heads it runs into the fabric, and relaxFree throws NumericalError at the
-// start rather than start there (the contact floor would fall with it).
+// Where no path is found that starts a diameter clear of the fabric and the turns (rib-1x1 with
+// 3 wales mod 4, rib-2x2, seed), relaxFree throws NumericalError at the start rather than start
+// there (the contact floor would fall with it).
 //
 // Status (jersey, held, closed ends): a 4 × 4, an 8 × 8 and a 16 × 16 converge (14 230,
 // 12 739 and 17 455 iterations, 14 000, 12 000 and 16 000 of them LBFGS; 3.4, 12 and 88 s wall,
 // 2.2, 8.0 and 59 s of CPU, at load 6 on the 2-core machine) rolled up, the side edges to the
 // back and the bottom to the face, the top's mean z about level with the centre (the 16 × 16
-// rolled by its sides towards a tube); the 2 minutes asked for a 16 × 16 are met. Garter does
-// not stay flat (it rolls up too), so Fabric still refuses --boundary free (see
-// docs/validation.md, "Free edges").
+// rolled by its sides towards a tube); the 2 minutes asked for a 16 × 16 are met. Rib-1x1 and
+// garter do not hold together: a held 4 × 4 rib-1x1 meets the stopping rule (22 792 iterations,
+// 3.8 s of CPU) as a tangle 2.8 mm wide from 2.0, its bending energy 15 % of the start's; an 8 × 8
+// stops 3.7 % inside d (19 331 iterations) tangled, 5.0 mm wide from 3.4; a 4 × 4 garter converges
+// (17 168 iterations, 8.5 s) tangled, 5.0 mm wide from 3.1, and an 8 × 8 stops 2.4 % inside d,
+// curled (its side wales 0.63 mm in front of the centre). So neither stays flat, as rib and
+// garter should (see docs/validation.md, "Free edges").
 
 // The curl, measured on the relaxed data points (mm), with z_col(j) the mean z of wale j's
 // points over all courses and z_row(i) the mean z of course i's points, and z_mid the mean of the
