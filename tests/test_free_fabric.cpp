@@ -220,11 +220,12 @@ TEST(FreeFabric, RefusesWhatItCannotRelax) {
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("courses"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists("x.png"));
-  // Rib: the holding yarns' path runs into the fabric at the start, and that is said, not drawn.
+  // Rib-2x2: no path of the holding yarns through its edge loops starts clear of the fabric,
+  // and that is said, not drawn (rib-1x1's does).
   if (!test::kOptimizedBuild) return;
   try {
-    const Fabric rib(freeSpec("rib-1x1", 4, 4));
-    ADD_FAILURE() << "a free rib relaxed";
+    const Fabric rib(freeSpec("rib-2x2", 4, 4));
+    ADD_FAILURE() << "a free rib-2x2 relaxed";
   } catch (const NumericalError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot start clear"), std::string::npos) << e.what();
   }
