@@ -403,11 +403,9 @@ void Fabric::relaxFreely() {
   repeat->report = made->repeat;
   repeat->output = relaxedLoop(spec_, pattern_, made->repeat);
   spec_.relaxedRepeat = repeat;
-  // The courses' paths are in course coordinates, course i's sinker line i·C up: C is the tiled
-  // start's, the repeat's; W and C stay the repeat's, the interior's (the edges curl).
+  // The courses' paths are in course coordinates, course i's sinker line i·C up, C the tiled
+  // start's: the repeat's loop, whose W and C are the interior's (the edges curl).
   spec_.loop = repeat->output;
-  spec_.loop.courseSpacing = made->courseSpacing;
-  spec_.loop.loopWidth = made->loopWidth;
   pattern_ = wholeFabricPattern(spec_);
   paths_ = made->paths;
   free_ = std::move(made);
