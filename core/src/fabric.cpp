@@ -155,6 +155,13 @@ void FabricSpec::validate() const {
 
 namespace {
 
+// The colours a colour chart indexes: a PNG names its own; a digit chart indexes the spec's
+// colours (one undyed yarn if none).
+int colorCountOf(const FabricSpec& spec, const ColorChart& colors) {
+  return !colors.palette.empty() ? static_cast<int>(colors.palette.size())
+                                 : static_cast<int>(std::max<size_t>(1, spec.courseColors.size()));
+}
+
 // The stitch stage's checks, beside FabricSpec::validate's ranges.
 StitchPattern patternOf(const FabricSpec& spec) {
   if (spec.maxFloat < 1 || spec.maxFloat > 1000)
@@ -163,12 +170,7 @@ StitchPattern patternOf(const FabricSpec& spec) {
   // A knitout program's cast-on (not drawn) holds the loops that its body's first course misses.
   checkKnittable(spec.pattern, spec.courses, !spec.knitoutFile.empty());
   if (!spec.colorwork) return StitchPattern(spec.pattern);
-  const ColorChart& colors = *spec.colorwork;
-  // A PNG names its colours; a digit chart indexes the spec's colours (one undyed yarn if none).
-  const int colorCount = !colors.palette.empty()
-                             ? static_cast<int>(colors.palette.size())
-                             : static_cast<int>(std::max<size_t>(1, spec.courseColors.size()));
-  return StitchPattern(spec.pattern, &colors, colorCount);
+  return StitchPattern(spec.pattern, &*spec.colorwork, colorCountOf(spec, *spec.colorwork));
 }
 
 // What the two-layer geometry does not do yet, refused by the option that asks for it.
@@ -225,8 +227,7 @@ Fabric::Fabric(FabricSpec spec)
     // One yarn per colour of the chart: a PNG's own colours, or the spec's colours that the digits
     // index; diameters cycle over the colours.
     const ColorChart& chart = *spec_.colorwork;
-    const size_t count = !chart.palette.empty() ? chart.palette.size()
-                                                : std::max<size_t>(1, spec_.courseColors.size());
+    const size_t count = idx(colorCountOf(spec_, chart));
     if (count > idx(kMaxYarns))
       throw InvalidParameterError("colorwork", "at most " + std::to_string(kMaxYarns) + " colours");
     for (size_t k = 0; k < count; ++k) {
@@ -348,10 +349,7 @@ StitchPattern wholeFabricPattern(const FabricSpec& spec) {
   colors.cells.clear();
   for (int i = 0; i < m; ++i)
     for (int j = 0; j < n; ++j) colors.cells.push_back(spec.colorwork->at(i, j));
-  const int colorCount = !colors.palette.empty()
-                             ? static_cast<int>(colors.palette.size())
-                             : static_cast<int>(std::max<size_t>(1, spec.courseColors.size()));
-  return StitchPattern(stitches, &colors, colorCount);
+  return StitchPattern(stitches, &colors, colorCountOf(spec, colors));
 }
 
 }  // namespace
