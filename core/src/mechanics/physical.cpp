@@ -606,6 +606,35 @@ std::vector<RepeatEnergy::Pair> RepeatEnergy::pairs(const std::vector<V3>& p, do
   return out;
 }
 
+const std::vector<RepeatEnergy::Pair>& RepeatEnergy::nearPairs(const std::vector<V3>& p, double wrep,
+                                                                double hrep, double cutoff) const {
+  // A pair's distance changes by at most the moves of its two samples plus its image multiples
+  // times the change of the period: while that stays within the skin, every pair now within
+  // `cutoff` was within cutoff + skin when the list was built (a Verlet list).
+  NeighbourList& n = near_;
+  bool rebuild = n.cutoff != cutoff || n.at.size() != p.size() || wrep < 0.5 * n.wrep || hrep < 0.5 * n.hrep;
+  if (!rebuild) {
+    double moved = 0.0;
+    for (size_t i = 0; i < p.size(); ++i) moved = std::max(moved, (p[i] - n.at[i]).squaredNorm());
+    rebuild = 2.0 * std::sqrt(moved) + n.kx * std::abs(wrep - n.wrep) + n.ky * std::abs(hrep - n.hrep) > n.skin;
+  }
+  if (!rebuild) return n.pairs;
+  n.skin = 0.5 * cutoff;
+  n.pairs = pairs(p, wrep, hrep, cutoff + n.skin);
+  n.at = p;
+  n.cutoff = cutoff;
+  n.wrep = wrep;
+  n.hrep = hrep;
+  // |sx|·W is at most the samples' x extent plus the reach for a pair within it: bound |sx| for a
+  // period down to half this one (a smaller period is rebuilt long before).
+  double xlo = kInf, xhi = -kInf, ylo = kInf, yhi = -kInf;
+  for (const V3& v : p) xlo = std::min(xlo, v.x()), xhi = std::max(xhi, v.x()), ylo = std::min(ylo, v.y()), yhi = std::max(yhi, v.y());
+  n.kx = std::floor(2.0 * (xhi - xlo + 2.0 * (cutoff + n.skin)) / wrep) + 1.0;
+  n.ky = std::floor(2.0 * (yhi - ylo + 2.0 * (cutoff + n.skin)) / hrep) + 1.0;
+  if (!(wrep > 0.0) || !(hrep > 0.0)) n.cutoff = -1.0;  // never reused
+  return n.pairs;
+}
+
 double RepeatEnergy::contact(const VecX& x, VecX& g, double floor, double activation,
                              double stiffness) const {
   std::vector<V3> p;
@@ -614,8 +643,10 @@ double RepeatEnergy::contact(const VecX& x, VecX& g, double floor, double activa
   if (!(wrep > 0.0) || !(hrep > 0.0)) return kInf;
   const double width = activation - floor;
   double e = 0.0;
-  for (const Pair& q : pairs(p, wrep, hrep, activation)) {
+  const double reach2 = activation * activation;
+  for (const Pair& q : nearPairs(p, wrep, hrep, activation)) {
     const V3 d = p[idx(q.i)] - p[idx(q.j)] - V3(q.sx * wrep, q.sy * hrep, 0.0);
+    if (d.squaredNorm() >= reach2) continue;
     const double r = d.norm();
     const double s = (r - floor) / width;
     if (!(s > 0.0)) return kInf;
@@ -1014,6 +1045,15 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
   if (!std::isfinite(options.anchor) || options.anchor < 0.0)
     throw InvalidInputError("the anchor of the physical relaxation must be finite and at least 0");
   const double anchorStiffness = options.anchor * bend0 / (std::max(1, energy.yarnCount()) * d * d);
+  if (!std::isfinite(options.anchorRelease) || options.anchorRelease < 0.0 || options.anchorRelease >= 1.0)
+    throw InvalidInputError("the anchor release factor must be from 0 to below 1");
+  double anchorNow = anchorStiffness;  // lowered stage by stage by the anchor continuation
+  const bool releasing = anchorStiffness > 0.0 && options.anchorRelease > 0.0;
+  const auto anchorValue = [&] { return anchorStiffness > 0.0 ? options.anchor * anchorNow / anchorStiffness : 0.0; };
+  // The stationary point of the smallest anchor the continuation reached (acceptAnchored).
+  VecX anchored;
+  double anchoredValue = 0.0, anchoredGradient = kInf, anchoredClearance = 0.0;
+  int stageStart = 0;
   report.anchor = options.anchor;
   double rmin = energy.sampledClearance(x, 2.0 * d);
   double floorNow = 0.0;
@@ -1072,7 +1112,7 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
     floorNow = floor;
     Objective f{energy, floor, activation, stiffness, penalty, 0.3 * floor, multipliers, {}, kInf, {}, kInf, 0};
     f.sideStiffness = sideStiffness;
-    if (anchorStiffness > 0.0) f.anchorAt = &anchorAt, f.anchorStiffness = anchorStiffness;
+    if (anchorNow > 0.0) f.anchorAt = &anchorAt, f.anchorStiffness = anchorNow;
     const int rounds = finalStage ? 16 : 1;
     double lastStretch = kInf;
     for (int round = 0; round < rounds; ++round) {
@@ -1080,7 +1120,11 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
       f.bestEnergy = kInf;
       f.penalty = penalty;
       const int budget = std::min(options.maxIterations - iterations, finalStage ? 3000 : options.stageIterations);
-      const StageResult r = minimize(f, x, budget, options.quickContinuation && !finalStage ? accept : tolerance);
+      // The anchor continuation's anchored stages only lead the way to the unanchored one: they
+      // stop at the acceptance gradient (half of it), not 100 times below.
+      const bool quick = options.quickContinuation && !finalStage;
+      const bool leading = releasing && anchorNow > 0.0 && finalStage;
+      const StageResult r = minimize(f, x, budget, quick ? accept : leading ? 0.5 * accept : tolerance);
       iterations += r.iterations;
       gradientNorm = r.gradientNorm;
       stretch = energy.stretch(x);
@@ -1119,6 +1163,37 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
       if (clearance >= need && stretch.cwiseAbs().maxCoeff() >= 5e-3 && !settled &&
           iterations < options.maxIterations)
         continue;
+      if (clearance >= need && releasing && anchorNow > 0.0 && iterations < options.maxIterations) {
+        // The anchor continuation: record this stage, then lower the anchor and go on from here,
+        // so that the relaxation follows the minimum nearest the start.
+        AnchorStage a;
+        a.anchor = anchorValue();
+        a.repeatWidth = x[wi] * L;
+        a.courseSpacing = x[ci] * L;
+        double zlo = kInf, zhi = -kInf;
+        for (const auto& row : energy.paths(x, L))
+          for (const CoursePath& path : row)
+            for (const Vec3& v : path.dataPoints) zlo = std::min(zlo, v.z()), zhi = std::max(zhi, v.z());
+        a.thickness = zhi - zlo + yarnDiameter;
+        VecX gb = VecX::Zero(x.size());
+        a.bendingEnergy = energy.bending(x, gb);
+        a.gradientNorm = gradientNorm;
+        a.clearance = clearance * L;
+        a.maxStretch = stretch.cwiseAbs().maxCoeff();
+        a.iterations = iterations - stageStart;
+        a.stationary = gradientNorm <= accept && a.maxStretch < 5e-3 && x[wi] < 0.9 * pattern.columns() &&
+                       RepeatEnergy::crossingsKept(crossingsBefore, energy.crossings(x));
+        report.anchorStages.push_back(a);
+        // Not stationary at this anchor: the minimum followed from the start is lost (it moved
+        // away or vanished as the anchor was lowered). Going on would be the jump to a far state
+        // that the continuation is there to avoid.
+        if (!a.stationary) break;
+        anchored = x, anchoredValue = a.anchor, anchoredGradient = gradientNorm, anchoredClearance = clearance;
+        anchorNow *= options.anchorRelease;
+        if (anchorNow < options.anchorReleaseFloor * anchorStiffness) anchorNow = 0.0;
+        stageStart = iterations;
+        continue;
+      }
       if (clearance >= need) break;
       floorBoost += (need - clearance) + 0.25 * options.clearanceMargin * d;
       continue;
@@ -1129,6 +1204,7 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
   }
   // Re-evaluate the multipliers' final state: the energy terms as reported.
   VecX g = VecX::Zero(x.size());
+  report.anchor = anchorValue();
   report.contactEnergy = energy.contact(x, g, floorNow, finalActivation + floorBoost, stiffness);
   report.bendingEnergy = energy.bending(x, g);
   report.lengthEnergy = energy.length(x, g, multipliers, penalty);
@@ -1149,6 +1225,50 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
   const bool holds = report.repeatWidth < 0.9 * L * pattern.columns();
   const bool small = gradientNorm <= accept;
   report.gradientTolerance = accept;
+  // The anchor continuation's last stage, recorded unless it broke off at an anchored one.
+  const bool brokeOff = releasing && anchorNow > 0.0 && !report.anchorStages.empty() &&
+                        !report.anchorStages.back().stationary;
+  if (releasing && !brokeOff) {
+    AnchorStage a;
+    a.anchor = anchorValue();
+    a.repeatWidth = report.repeatWidth;
+    a.courseSpacing = report.courseSpacing;
+    a.bendingEnergy = report.bendingEnergy;
+    a.gradientNorm = gradientNorm;
+    a.clearance = report.clearance;
+    a.maxStretch = report.maxStretch;
+    a.iterations = iterations - stageStart;
+    a.stationary = clear && held && same && small && holds;
+    double zlo = kInf, zhi = -kInf;
+    for (const auto& row : energy.paths(x, L))
+      for (const CoursePath& path : row)
+        for (const Vec3& v : path.dataPoints) zlo = std::min(zlo, v.z()), zhi = std::max(zhi, v.z());
+    a.thickness = zhi - zlo + yarnDiameter;
+    report.anchorStages.push_back(a);
+  }
+  if (!(clear && held && same && small && holds) && releasing && options.acceptAnchored &&
+      anchored.size() == x.size()) {
+    // The unanchored energy reached no stationary point near the start: the stationary point of
+    // the smallest anchor the continuation reached, reported with that anchor.
+    x = anchored;
+    anchorNow = anchoredValue / options.anchor * anchorStiffness;
+    g.setZero(x.size());
+    report.anchor = anchoredValue;
+    report.contactEnergy = energy.contact(x, g, finalFloor, finalActivation, stiffness);
+    report.bendingEnergy = energy.bending(x, g);
+    report.lengthEnergy = energy.length(x, g, multipliers, penalty);
+    report.gradientNorm = anchoredGradient;
+    report.clearance = anchoredClearance * L;
+    report.maxStretch = energy.stretch(x).cwiseAbs().maxCoeff();
+    report.repeatWidth = x[wi] * L;
+    report.courseSpacing = x[ci] * L;
+    report.crossingCount = static_cast<int>(energy.crossings(x).size());
+    report.converged = true;
+    report.accepted = RelaxAcceptance::Stationary;
+    report.paths = energy.paths(x, L);
+    report.seconds = elapsed();
+    return report;
+  }
   if (!(clear && held && same && small && holds) && options.acceptFeasible && feasible.size() == x.size()) {
     // Not a stationary point, but the yarns clear d, every cell holds its length to
     // feasibleStretch and the crossings are kept: returned as Feasible, not as converged.
@@ -1180,6 +1300,11 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
         << (holds ? "" : ", and the yarns straightened (the structure does not hold together)")
         << (same ? "" : ", and the crossing order changed (" + std::to_string(crossingsBefore.size()) +
                             " crossings before, " + std::to_string(crossingsAfter.size()) + " after)");
+    if (releasing) {
+      msg << "; the anchor continuation was ";
+      if (anchored.size() == x.size()) msg << "stationary down to anchor " << anchoredValue << " and ";
+      msg << (brokeOff ? "not stationary at anchor " : "ended at anchor ") << report.anchor;
+    }
     throw NumericalError(msg.str());
   }
   report.converged = true;
@@ -1233,7 +1358,7 @@ PhysicalRelaxation relaxPhysical(const StitchPattern& pattern, const LoopParamet
 }
 
 nlohmann::json physicalRelaxationToJson(const PhysicalRelaxation& r) {
-  return nlohmann::json{{"method", "physical"},
+  nlohmann::json out{{"method", "physical"},
                         {"bending_energy", r.bendingEnergy},
                         {"contact_energy", r.contactEnergy},
                         {"length_energy", r.lengthEnergy},
@@ -1256,6 +1381,17 @@ nlohmann::json physicalRelaxationToJson(const PhysicalRelaxation& r) {
                         {"samples_per_span", r.samplesPerSpan},
                         {"stitch_length_mm", r.stitchLength},
                         {"yarn_diameter_mm", r.yarnDiameter}};
+  if (!r.anchorStages.empty()) {
+    nlohmann::json stages = nlohmann::json::array();
+    for (const AnchorStage& a : r.anchorStages)
+      stages.push_back({{"anchor", a.anchor}, {"repeat_width_mm", a.repeatWidth},
+                        {"course_spacing_mm", a.courseSpacing}, {"thickness_mm", a.thickness},
+                        {"bending_energy", a.bendingEnergy}, {"gradient_norm", a.gradientNorm},
+                        {"clearance_mm", a.clearance}, {"max_stretch", a.maxStretch},
+                        {"iterations", a.iterations}, {"stationary", a.stationary}});
+    out["anchor_stages"] = std::move(stages);
+  }
+  return out;
 }
 
 }  // namespace knitsim

@@ -83,6 +83,28 @@ struct PhysicalRelaxOptions {
   //! once (its floor still following the smallest distance reached), and the stages before the
   //! final one stop at the acceptance gradient instead of 100 times below it.
   bool quickContinuation = false;
+  //! Anchor continuation: once the anchored relaxation is stationary, lower the anchor by this
+  //! factor stage by stage (each stage warm-started from the last), so that the relaxation
+  //! follows the local minimum nearest the start down to the unanchored energy. 0: the anchor is
+  //! kept as it is.
+  double anchorRelease = 0.0;
+  //! Below this times options.anchor the anchor goes to 0 for the last stage.
+  double anchorReleaseFloor = 1e-4;
+  //! With anchorRelease: when the last stage (no anchor) reaches no stationary point that clears
+  //! d, holds the lengths and keeps the crossings, return the stationary point of the smallest
+  //! anchor reached (reported with that anchor) instead of failing.
+  bool acceptAnchored = false;
+};
+
+//! One stage of the anchor continuation (PhysicalRelaxOptions::anchorRelease), as it ended.
+struct AnchorStage {
+  double anchor = 0.0;           //!< in units of PhysicalRelaxOptions::anchor
+  double repeatWidth = 0.0, courseSpacing = 0.0;  //!< mm
+  double thickness = 0.0;        //!< z extent of the centrelines plus d, mm
+  double bendingEnergy = 0.0;    //!< EI/L
+  double gradientNorm = 0.0, clearance = 0.0, maxStretch = 0.0;
+  int iterations = 0;            //!< of this stage
+  bool stationary = false;       //!< gradient test passed, clear of d, lengths and crossings kept
 };
 
 //! What a returned relaxation is: a stationary point of the energy (the gradient test passed), or
@@ -115,6 +137,7 @@ struct PhysicalRelaxation {
   double maxStretch = 0.0;     //!< largest |ℓ_c - L_c| / L_c over the cells
   int crossingCount = 0;       //!< crossings in the xy projection after (linking numbers kept)
   int samplesPerSpan = 0;      //!< contact samples a knot span of the run that gave this result
+  std::vector<AnchorStage> anchorStages;  //!< the anchor continuation's stages, when it ran
 };
 
 //! The shortest stitch length a knit cell of yarn diameter d can have: the head wraps round the
@@ -160,7 +183,7 @@ inline constexpr double kJerseyJamRatio = 13.75;
 //! "iterations", "stages", "seconds", "converged", "accepted" ("stationary" or "feasible"), "anchor",
 //! "repeat_width_mm", "course_spacing_mm", "clearance_before_mm",
 //! "clearance_mm", "max_stretch", "crossings", "samples_per_span", "stitch_length_mm",
-//! "yarn_diameter_mm"}.
+//! "yarn_diameter_mm", and "anchor_stages" when the anchor continuation ran}.
 [[nodiscard]] nlohmann::json physicalRelaxationToJson(const PhysicalRelaxation& report);
 
 namespace mechanics {
@@ -262,6 +285,10 @@ class RepeatEnergy {
                 const Eigen::Vector3d& d) const;
   std::vector<Pair> pairs(const std::vector<Eigen::Vector3d>& p, double wrep, double hrep,
                           double cutoff) const;
+  //! The pairs within `cutoff` are among these: a list built out to cutoff plus a skin and kept
+  //! until the samples and the period have moved far enough to bring a pair from outside it.
+  const std::vector<Pair>& nearPairs(const std::vector<Eigen::Vector3d>& p, double wrep, double hrep,
+                                     double cutoff) const;
   [[nodiscard]] std::array<Eigen::Vector3d, 3> curvePoint(const Eigen::VectorXd& x, int yarn,
                                                           double u) const;
 
@@ -273,6 +300,15 @@ class RepeatEnergy {
   Eigen::VectorXd start_;
   int rows_ = 1, cellCount_ = 0, wIndex_ = 0, cIndex_ = 0;
   double scale_ = 1.0, diameter_ = 0.0, selfExclusion_ = 0.0;
+  // The contact's neighbour list (a cache: the energy is the same with or without it; not safe
+  // to share one RepeatEnergy between threads).
+  struct NeighbourList {
+    std::vector<Eigen::Vector3d> at;  // the samples when it was built
+    double wrep = 0.0, hrep = 0.0, cutoff = -1.0, skin = 0.0;
+    double kx = 0.0, ky = 0.0;  // the largest image multiples a pair within reach can have
+    std::vector<Pair> pairs;
+  };
+  mutable NeighbourList near_;
 };
 
 }  // namespace mechanics
