@@ -227,9 +227,11 @@ TEST(Mechanics, BuiltinPatternsRelaxOrFailLoudly) {
   // wale), a garter along its length (more courses per cm than jersey).
   EXPECT_LT(widths["rib-1x1"], 0.7 * widths["jersey"]);
   EXPECT_LT(spacings["garter"], 0.9 * spacings["jersey"]);
+  // Single pique without the anchor continuation Fabric gives it (below and
+  // tests/test_mechanics_patterns.cpp for cross miss, which converges with it).
   PhysicalRelaxOptions quick;
   quick.maxIterations = 300;
-  for (const char* name : {"single-pique", "cross-miss"}) {
+  for (const char* name : {"single-pique"}) {
     const LoopParameters loop;
     try {
       (void)relaxPhysical(StitchPattern(builtinPattern(name)), loop, loop.yarnDiameter, std::nullopt, quick);
@@ -238,6 +240,51 @@ TEST(Mechanics, BuiltinPatternsRelaxOrFailLoudly) {
       EXPECT_NE(std::string(e.what()).find("gradient norm"), std::string::npos) << name << ": " << e.what();
     }
   }
+}
+
+// The anchor continuation (PhysicalRelaxOptions::anchorRelease) on a seeded yarn and loop of
+// cross miss: every stage is recorded, the anchor falls geometrically from options.anchor to 0,
+// each recorded stage is stationary, and the last is the reported state: no anchor, converged,
+// clear of d and every cell within 0.5 % of its length. A factor of 1 (no release) is refused.
+TEST(Mechanics, AnchorContinuationLowersTheAnchorToNone) {
+  const std::uint32_t seed = test::testSeed(41);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> diameter(0.15, 0.17);
+  const StitchPattern pattern(builtinPattern("cross-miss"));
+  const LoopParameters loop;
+  const double d = diameter(rng);
+  PhysicalRelaxOptions options;
+  options.anchor = 1.0;
+  options.anchorRelease = 1.0 / 16.0;
+  options.anchorReleaseFloor = 1e-3;
+  std::ostringstream what;
+  what << "seed " << seed << ", cross-miss, d " << d;
+  const PhysicalRelaxation r = relaxPhysical(pattern, loop, d, std::nullopt, options);
+  ASSERT_GE(r.anchorStages.size(), 2u) << what.str();
+  EXPECT_EQ(r.anchorStages.front().anchor, 1.0) << what.str();
+  for (size_t k = 0; k < r.anchorStages.size(); ++k) {
+    const AnchorStage& a = r.anchorStages[k];
+    EXPECT_TRUE(a.stationary) << what.str() << ", stage " << k << " at anchor " << a.anchor;
+    EXPECT_GE(a.clearance, d * (1.0 - 1e-3)) << what.str() << ", stage " << k;
+    if (k > 0) {
+      const double before = r.anchorStages[k - 1].anchor;
+      EXPECT_TRUE(a.anchor == 0.0 || std::abs(a.anchor - before / 16.0) < 1e-12 * before)
+          << what.str() << ", stage " << k << ": anchor " << a.anchor << " after " << before;
+    }
+  }
+  EXPECT_EQ(r.anchorStages.back().anchor, 0.0) << what.str();
+  EXPECT_EQ(r.anchor, 0.0) << what.str();
+  EXPECT_TRUE(r.converged) << what.str();
+  EXPECT_LE(r.gradientNorm, r.gradientTolerance) << what.str();
+  EXPECT_GE(r.clearance, d * (1.0 - 1e-3)) << what.str();
+  EXPECT_LT(r.maxStretch, 5e-3) << what.str();
+  EXPECT_DOUBLE_EQ(r.anchorStages.back().repeatWidth, r.repeatWidth) << what.str();
+  EXPECT_DOUBLE_EQ(r.anchorStages.back().courseSpacing, r.courseSpacing) << what.str();
+  const auto json = physicalRelaxationToJson(r);
+  ASSERT_TRUE(json.contains("anchor_stages")) << what.str();
+  EXPECT_EQ(json.at("anchor_stages").size(), r.anchorStages.size()) << what.str();
+  options.anchorRelease = 1.0;
+  EXPECT_THROW((void)relaxPhysical(pattern, loop, d, std::nullopt, options), InvalidInputError);
 }
 
 TEST(Mechanics, ShortStitchLengthIsRefused) {

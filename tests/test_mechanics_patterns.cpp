@@ -3,8 +3,8 @@
 // a stitch length is given), and the relaxed fabric keeps the crossing conventions of
 // docs/patterns.md (a knit's legs in front of the head it is pulled through, a purl's behind, the
 // loop above a tuck over both heads, a float behind what it crosses). The relaxation's report is
-// truthful: converged only with the gradient test passed, otherwise accepted as feasible. Seed under
-// --relax=physical keeps the conventions too.
+// truthful: converged only with the gradient test passed, otherwise accepted as feasible. Seed and
+// cross miss under --relax=physical keep the conventions too.
 
 #include <gtest/gtest.h>
 
@@ -202,6 +202,50 @@ TEST(PhysicalRelax, SeedIsStationaryAndKeepsTheConventions) {
   EXPECT_LT(r.maxStretch, 5e-3);
   EXPECT_GE(analyzeFabric(fabric).clearance.distance, spec.loop.yarnDiameter * (1.0 - 1e-3));
   EXPECT_GT(checkLoopConventions(fabric, "seed, relaxed physically"), 0);
+}
+
+// Cross miss under --relax=physical: Fabric anchors it to the start and lowers the anchor to none
+// (PhysicalRelaxOptions::anchorRelease), and it reaches a stationary point of the free fabric: no
+// anchor left, clear of d (measured by the analysis), every stitch holding its yarn, the relaxed
+// repeat periodic with its own width and course spacing, and the conventions kept on the relaxed
+// loops and floats. Single pique loses its minimum on the way and fails (docs/validation.md).
+TEST(PhysicalRelax, CrossMissConvergesUnanchoredAndKeepsTheConventions) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxed in the optimised build only";
+  FabricSpec spec;
+  spec.pattern = builtinPattern("cross-miss");
+  spec.patternName = "cross-miss";
+  spec = resolveFabricSpec(spec);
+  const StitchPattern pattern(spec.pattern);
+  spec.courses = 2 * pattern.rows() + 2;
+  spec.wales = 2 * pattern.columns() + 2;
+  const Fabric plain(spec);
+  spec.relax = true;
+  spec.relaxMode = RelaxMode::Physical;
+  const Fabric fabric(spec);
+  ASSERT_TRUE(fabric.physicalRelaxation());
+  const PhysicalRelaxation& r = *fabric.physicalRelaxation();
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.accepted, RelaxAcceptance::Stationary);
+  EXPECT_EQ(r.anchor, 0.0) << "the free fabric's stationary point, not an anchored one";
+  ASSERT_FALSE(r.anchorStages.empty());
+  EXPECT_EQ(r.anchorStages.front().anchor, 1.0);
+  EXPECT_LE(r.gradientNorm, r.gradientTolerance);
+  EXPECT_LT(r.maxStretch, 5e-3);
+  const FabricAnalysis before = analyzeFabric(plain);
+  const FabricAnalysis a = analyzeFabric(fabric);
+  EXPECT_GE(a.clearance.distance, spec.loop.yarnDiameter * (1.0 - 1e-3));
+  EXPECT_NEAR(a.structure.yarnPerStitchMm, before.structure.yarnPerStitchMm, 5e-3 * before.structure.yarnPerStitchMm);
+  // Its own period: the fabric's W and C are the relaxation's, and every course tiles with it.
+  EXPECT_DOUBLE_EQ(fabric.loop().loopWidth, r.repeatWidth / pattern.columns());
+  EXPECT_DOUBLE_EQ(fabric.loop().courseSpacing, r.courseSpacing);
+  for (const auto& row : r.paths)
+    for (const CoursePath& path : row) {
+      EXPECT_NEAR(path.curve.drift().x(), r.repeatWidth, 1e-12);
+      for (double u = -1.2; u < 1.2; u += 0.0537)
+        EXPECT_LT((path.curve.point(u + 1.0) - path.curve.point(u) - path.curve.drift()).norm(), 1e-12) << u;
+    }
+  EXPECT_GT(checkLoopConventions(fabric, "cross miss, relaxed physically"), 0);
+  EXPECT_GT(checkFloatsBehind(fabric, "cross miss, relaxed physically"), 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Builtins, BareRelax, ::testing::ValuesIn(builtinPatternNames()),

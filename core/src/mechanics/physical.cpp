@@ -644,7 +644,8 @@ double RepeatEnergy::contact(const VecX& x, VecX& g, double floor, double activa
   const double width = activation - floor;
   double e = 0.0;
   const double reach2 = activation * activation;
-  for (const Pair& q : nearPairs(p, wrep, hrep, activation)) {
+  const std::vector<Pair> fresh = near_.on ? std::vector<Pair>{} : pairs(p, wrep, hrep, activation);
+  for (const Pair& q : near_.on ? nearPairs(p, wrep, hrep, activation) : fresh) {
     const V3 d = p[idx(q.i)] - p[idx(q.j)] - V3(q.sx * wrep, q.sy * hrep, 0.0);
     if (d.squaredNorm() >= reach2) continue;
     const double r = d.norm();
@@ -1016,6 +1017,10 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
   // In units of L: the start geometry divided by the Table I loop's length is the Table I shape
   // at length L (a knit cell's yarn is 1 long).
   RepeatEnergy energy(start, tableLength, targets, yarnDiameter / L, options.samplesPerSpan, moves);
+  // The neighbour list sums the contact in another order, and seed's relaxation (not stationary
+  // for most of its 90 000 iterations) ends elsewhere and fails with it: only for the anchor
+  // continuation, whose anchored stages are far from such knife edges (docs/performance.md).
+  energy.keepNeighbourList(options.anchorRelease > 0.0 && options.anchor > 0.0);
   VecX x = energy.startVariables();
   const Eigen::Index wi = x.size() - 2, ci = x.size() - 1;
   x[ci] = loop.courseSpacing / tableLength;

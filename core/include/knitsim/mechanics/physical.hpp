@@ -254,6 +254,11 @@ class RepeatEnergy {
   [[nodiscard]] std::vector<std::vector<CoursePath>> paths(const Eigen::VectorXd& x,
                                                            double mmPerUnit) const;
   [[nodiscard]] double selfExclusion() const noexcept { return selfExclusion_; }
+  //! The contact from a neighbour list kept between evaluations (built out to 1.5 times the
+  //! activation distance, rebuilt when the samples or the period have moved far enough to bring
+  //! a pair from outside it) instead of a grid search every evaluation: the same pairs, summed in
+  //! another order. Off by default.
+  void keepNeighbourList(bool on) { near_ = {}; near_.on = on; }
 
  private:
   struct Basis {
@@ -307,6 +312,7 @@ class RepeatEnergy {
     double wrep = 0.0, hrep = 0.0, cutoff = -1.0, skin = 0.0;
     double kx = 0.0, ky = 0.0;  // the largest image multiples a pair within reach can have
     std::vector<Pair> pairs;
+    bool on = false;
   };
   mutable NeighbourList near_;
 };
