@@ -3,7 +3,8 @@
 // (2×2 rib over four courses, four yarns; target under 30 s): how the time grows with the loops.
 // Seed under --relax=physical, its repeat and tiled to 4 × 4; seed and single pique tiled to
 // 4 × 4 cells as a bare --relax runs them (a feasible state accepted where the gradient test
-// fails; the counters say which).
+// fails; the counters say which); cross miss and single pique under --relax=physical with the
+// anchor continuation (the counter "anchor" is what is left of it: 0, the free fabric's).
 // Free edges (relaxFree): a held jersey of 4 × 4, 8 × 8 and 16 × 16 loops relaxed to rest, the
 // repeat's periodic relaxation included (the target: 16 × 16 in under 2 minutes).
 
@@ -22,19 +23,28 @@ namespace {
 using namespace knitsim;
 
 void relax(benchmark::State& state, const StitchChart& chart, bool acceptFeasible = false,
-           int samplesPerSpan = 4) {
+           int samplesPerSpan = 4, bool anchorContinuation = false) {
   const StitchPattern pattern(chart);
   const LoopParameters loop;  // the default dry-relaxed 20 tex cotton jersey's loop
   PhysicalRelaxOptions options;
   options.acceptFeasible = acceptFeasible;
   options.samplesPerSpan = samplesPerSpan;  // Fabric takes 8 for a pattern with tucks
+  if (anchorContinuation) {
+    // What Fabric gives --relax=physical on a chart with tucks or misses (core/src/fabric.cpp).
+    options.anchor = 1.0;
+    options.anchorRelease = 1.0 / 16.0;
+    options.anchorReleaseFloor = 1e-3;
+    options.maxIterations = 200000;
+  }
   int iterations = 0;
   bool converged = false;
+  double anchor = 0.0;  // left at the end (0: a stationary point of the free fabric)
   for (auto _ : state) {
     try {
       const PhysicalRelaxation r = relaxPhysical(pattern, loop, loop.yarnDiameter, std::nullopt, options);
       iterations = r.iterations;
       converged = r.converged;
+      anchor = r.anchor;
       benchmark::DoNotOptimize(r.repeatWidth);
     } catch (const NumericalError& e) {
       // A relaxation that does not converge is a figure too (how long it took to say so); the
@@ -46,6 +56,7 @@ void relax(benchmark::State& state, const StitchChart& chart, bool acceptFeasibl
   state.counters["cells"] = static_cast<double>(pattern.rows() * pattern.columns());
   state.counters["lbfgs_iterations"] = iterations;
   state.counters["converged"] = converged ? 1.0 : 0.0;
+  state.counters["anchor"] = anchor;
 }
 
 void BM_RelaxPhysicalJersey(benchmark::State& state) { relax(state, builtinPattern("jersey")); }
@@ -80,6 +91,24 @@ void BM_RelaxPique4x4(benchmark::State& state) {
   relax(state, chartFromRows({"TKTK", "KKKK", "KTKT", "KKKK"}), true, 8);
 }
 BENCHMARK(BM_RelaxPique4x4)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+// --relax=physical on charts with tucks or misses, as Fabric runs it: anchored to the start, then
+// the anchor lowered to none (PhysicalRelaxOptions::anchorRelease). Cross miss, its 4 × 2 repeat
+// and tiled to 4 × 4 cells; single pique tiled to 4 × 4 (8 samples a span, as Fabric takes).
+void BM_RelaxPhysicalCrossMiss(benchmark::State& state) {
+  relax(state, builtinPattern("cross-miss"), false, 4, true);
+}
+BENCHMARK(BM_RelaxPhysicalCrossMiss)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+void BM_RelaxPhysicalCrossMiss4x4(benchmark::State& state) {
+  relax(state, chartFromRows({"MKMK", "KKKK", "KMKM", "KKKK"}), false, 4, true);
+}
+BENCHMARK(BM_RelaxPhysicalCrossMiss4x4)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+void BM_RelaxPhysicalPique4x4(benchmark::State& state) {
+  relax(state, chartFromRows({"TKTK", "KKKK", "KTKT", "KKKK"}), false, 8, true);
+}
+BENCHMARK(BM_RelaxPhysicalPique4x4)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 // A held jersey of n × n loops relaxed with free edges (the defaults: LBFGS, then Newton); the
 // counters say how many iterations of each, whether it converged and its own wall time.

@@ -308,8 +308,11 @@ PhysicalRelaxOptions physicalOptions(const FabricSpec& spec, const StitchPattern
       // --relax=physical there: anchored first, then the anchor lowered 16 times a stage down to
       // none, following the minimum nearest the start instead of jumping to a far, compacted one
       // (cross miss reaches a stationary point of the free fabric so; single pique loses it).
-      if ((t == StitchType::Tuck || t == StitchType::Miss) && spec.relaxMode == RelaxMode::Physical)
+      // Its stages add to the iterations: a 4 × 4-cell cross miss takes 116 000.
+      if ((t == StitchType::Tuck || t == StitchType::Miss) && spec.relaxMode == RelaxMode::Physical) {
         options.anchor = 1.0, options.anchorRelease = 1.0 / 16.0, options.anchorReleaseFloor = 1e-3;
+        options.maxIterations = 200000;
+      }
     }
   // Moved loops (a knitout body, wrapped round as its repeat): cleared near where they are drawn.
   if (spec.loopMoves) options.anchor = 1.0, options.quickContinuation = true;

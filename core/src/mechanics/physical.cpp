@@ -1118,7 +1118,9 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
     Objective f{energy, floor, activation, stiffness, penalty, 0.3 * floor, multipliers, {}, kInf, {}, kInf, 0};
     f.sideStiffness = sideStiffness;
     if (anchorNow > 0.0) f.anchorAt = &anchorAt, f.anchorStiffness = anchorNow;
-    const int rounds = finalStage ? 16 : 1;
+    // The anchor continuation's last stage, without the anchor, may slide on along a soft mode
+    // for longer than the anchored ones: three times the rounds (the iteration cap still holds).
+    const int rounds = finalStage ? (releasing && anchorNow == 0.0 ? 48 : 16) : 1;
     double lastStretch = kInf;
     for (int round = 0; round < rounds; ++round) {
       f.best.resize(0);
