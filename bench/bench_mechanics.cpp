@@ -93,7 +93,7 @@ void BM_RelaxPique4x4(benchmark::State& state) {
 BENCHMARK(BM_RelaxPique4x4)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 // --relax=physical on charts with tucks or misses, as Fabric runs it: anchored to the start, then
-// the anchor lowered to none (PhysicalRelaxOptions::anchorRelease). Cross miss, its 4 × 2 repeat
+// the anchor lowered to none (PhysicalRelaxOptions::anchorRelease). Cross miss, its 2 × 4 repeat
 // and tiled to 4 × 4 cells; single pique tiled to 4 × 4 (8 samples a span, as Fabric takes).
 void BM_RelaxPhysicalCrossMiss(benchmark::State& state) {
   relax(state, builtinPattern("cross-miss"), false, 4, true);
