@@ -227,8 +227,9 @@ TEST(Mechanics, BuiltinPatternsRelaxOrFailLoudly) {
   // wale), a garter along its length (more courses per cm than jersey).
   EXPECT_LT(widths["rib-1x1"], 0.7 * widths["jersey"]);
   EXPECT_LT(spacings["garter"], 0.9 * spacings["jersey"]);
-  // Single pique without the anchor continuation Fabric gives it (below and
-  // tests/test_mechanics_patterns.cpp for cross miss, which converges with it).
+  // Single pique without the anchor continuation fails loudly (with it too, where the
+  // continuation loses its minimum: docs/validation.md section 7). Cross miss converges with it:
+  // AnchorContinuationLowersTheAnchorToNone below and tests/test_mechanics_patterns.cpp.
   PhysicalRelaxOptions quick;
   quick.maxIterations = 300;
   for (const char* name : {"single-pique"}) {

@@ -1055,14 +1055,33 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
   double anchorNow = anchorStiffness;  // lowered stage by stage by the anchor continuation
   const bool releasing = anchorStiffness > 0.0 && options.anchorRelease > 0.0;
   const auto anchorValue = [&] { return anchorStiffness > 0.0 ? options.anchor * anchorNow / anchorStiffness : 0.0; };
-  // The stationary point of the smallest anchor the continuation reached (acceptAnchored).
-  VecX anchored;
-  double anchoredValue = 0.0, anchoredGradient = kInf, anchoredClearance = 0.0;
+  // The smallest anchor at which the continuation was stationary (for the error message).
+  double anchoredValue = kInf;
   int stageStart = 0;
   report.anchor = options.anchor;
   double rmin = energy.sampledClearance(x, 2.0 * d);
   double floorNow = 0.0;
   int iterations = 0;
+  // A stage of the anchor continuation as it ended, at x.
+  const auto anchorStage = [&](const VecX& at, double gnorm, double clear, bool stationary) {
+    AnchorStage a;
+    a.anchor = anchorValue();
+    a.repeatWidth = at[wi] * L;
+    a.courseSpacing = at[ci] * L;
+    double zlo = kInf, zhi = -kInf;
+    for (const auto& row : energy.paths(at, L))
+      for (const CoursePath& path : row)
+        for (const Vec3& v : path.dataPoints) zlo = std::min(zlo, v.z()), zhi = std::max(zhi, v.z());
+    a.thickness = zhi - zlo + yarnDiameter;
+    VecX gb = VecX::Zero(at.size());
+    a.bendingEnergy = energy.bending(at, gb);
+    a.gradientNorm = gnorm;
+    a.clearance = clear * L;
+    a.maxStretch = energy.stretch(at).cwiseAbs().maxCoeff();
+    a.iterations = iterations - stageStart;
+    a.stationary = stationary;
+    return a;
+  };
   double gradientNorm = kInf;
   bool finalStage = false;
   double floorBoost = 0.0;  // raised when the refined clearance falls short of the sampled one
@@ -1173,29 +1192,15 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
       if (clearance >= need && releasing && anchorNow > 0.0 && iterations < options.maxIterations) {
         // The anchor continuation: record this stage, then lower the anchor and go on from here,
         // so that the relaxation follows the minimum nearest the start.
-        AnchorStage a;
-        a.anchor = anchorValue();
-        a.repeatWidth = x[wi] * L;
-        a.courseSpacing = x[ci] * L;
-        double zlo = kInf, zhi = -kInf;
-        for (const auto& row : energy.paths(x, L))
-          for (const CoursePath& path : row)
-            for (const Vec3& v : path.dataPoints) zlo = std::min(zlo, v.z()), zhi = std::max(zhi, v.z());
-        a.thickness = zhi - zlo + yarnDiameter;
-        VecX gb = VecX::Zero(x.size());
-        a.bendingEnergy = energy.bending(x, gb);
-        a.gradientNorm = gradientNorm;
-        a.clearance = clearance * L;
-        a.maxStretch = stretch.cwiseAbs().maxCoeff();
-        a.iterations = iterations - stageStart;
-        a.stationary = gradientNorm <= accept && a.maxStretch < 5e-3 && x[wi] < 0.9 * pattern.columns() &&
-                       RepeatEnergy::crossingsKept(crossingsBefore, energy.crossings(x));
-        report.anchorStages.push_back(a);
+        const bool stationary = gradientNorm <= accept && stretch.cwiseAbs().maxCoeff() < 5e-3 &&
+                                x[wi] < 0.9 * pattern.columns() &&
+                                RepeatEnergy::crossingsKept(crossingsBefore, energy.crossings(x));
+        report.anchorStages.push_back(anchorStage(x, gradientNorm, clearance, stationary));
         // Not stationary at this anchor: the minimum followed from the start is lost (it moved
         // away or vanished as the anchor was lowered). Going on would be the jump to a far state
         // that the continuation is there to avoid.
-        if (!a.stationary) break;
-        anchored = x, anchoredValue = a.anchor, anchoredGradient = gradientNorm, anchoredClearance = clearance;
+        if (!stationary) break;
+        anchoredValue = anchorValue();
         anchorNow *= options.anchorRelease;
         if (anchorNow < options.anchorReleaseFloor * anchorStiffness) anchorNow = 0.0;
         stageStart = iterations;
@@ -1235,47 +1240,8 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
   // The anchor continuation's last stage, recorded unless it broke off at an anchored one.
   const bool brokeOff = releasing && anchorNow > 0.0 && !report.anchorStages.empty() &&
                         !report.anchorStages.back().stationary;
-  if (releasing && !brokeOff) {
-    AnchorStage a;
-    a.anchor = anchorValue();
-    a.repeatWidth = report.repeatWidth;
-    a.courseSpacing = report.courseSpacing;
-    a.bendingEnergy = report.bendingEnergy;
-    a.gradientNorm = gradientNorm;
-    a.clearance = report.clearance;
-    a.maxStretch = report.maxStretch;
-    a.iterations = iterations - stageStart;
-    a.stationary = clear && held && same && small && holds;
-    double zlo = kInf, zhi = -kInf;
-    for (const auto& row : energy.paths(x, L))
-      for (const CoursePath& path : row)
-        for (const Vec3& v : path.dataPoints) zlo = std::min(zlo, v.z()), zhi = std::max(zhi, v.z());
-    a.thickness = zhi - zlo + yarnDiameter;
-    report.anchorStages.push_back(a);
-  }
-  if (!(clear && held && same && small && holds) && releasing && options.acceptAnchored &&
-      anchored.size() == x.size()) {
-    // The unanchored energy reached no stationary point near the start: the stationary point of
-    // the smallest anchor the continuation reached, reported with that anchor.
-    x = anchored;
-    anchorNow = anchoredValue / options.anchor * anchorStiffness;
-    g.setZero(x.size());
-    report.anchor = anchoredValue;
-    report.contactEnergy = energy.contact(x, g, finalFloor, finalActivation, stiffness);
-    report.bendingEnergy = energy.bending(x, g);
-    report.lengthEnergy = energy.length(x, g, multipliers, penalty);
-    report.gradientNorm = anchoredGradient;
-    report.clearance = anchoredClearance * L;
-    report.maxStretch = energy.stretch(x).cwiseAbs().maxCoeff();
-    report.repeatWidth = x[wi] * L;
-    report.courseSpacing = x[ci] * L;
-    report.crossingCount = static_cast<int>(energy.crossings(x).size());
-    report.converged = true;
-    report.accepted = RelaxAcceptance::Stationary;
-    report.paths = energy.paths(x, L);
-    report.seconds = elapsed();
-    return report;
-  }
+  if (releasing && !brokeOff)
+    report.anchorStages.push_back(anchorStage(x, gradientNorm, report.clearance / L, clear && held && same && small && holds));
   if (!(clear && held && same && small && holds) && options.acceptFeasible && feasible.size() == x.size()) {
     // Not a stationary point, but the yarns clear d, every cell holds its length to
     // feasibleStretch and the crossings are kept: returned as Feasible, not as converged.
@@ -1309,7 +1275,7 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
                             " crossings before, " + std::to_string(crossingsAfter.size()) + " after)");
     if (releasing) {
       msg << "; the anchor continuation was ";
-      if (anchored.size() == x.size()) msg << "stationary down to anchor " << anchoredValue << " and ";
+      if (std::isfinite(anchoredValue)) msg << "stationary down to anchor " << anchoredValue << " and ";
       msg << (brokeOff ? "not stationary at anchor " : "ended at anchor ") << report.anchor;
     }
     throw NumericalError(msg.str());

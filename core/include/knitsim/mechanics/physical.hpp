@@ -14,7 +14,9 @@
 //     [+ k_a Σ w |X - X_start|²                      only for a bare --relax on a chart with
 //                                                    tucks or misses or a knitout body with
 //                                                    moved loops: an anchor to the start,
-//                                                    PhysicalRelaxOptions::anchor (anchor())]
+//                                                    PhysicalRelaxOptions::anchor (anchor());
+//                                                    --relax=physical on such a chart lowers
+//                                                    k_a stage by stage to 0 (anchorRelease)]
 // over the control points of every yarn AND the repeat's width and course spacing: the period
 // is free (periodic boundary with zero stress), so the fabric finds its own width and length.
 // At zero external load only the shape matters, so EI = 1 and lengths are in units of the stitch
@@ -75,7 +77,8 @@ struct PhysicalRelaxOptions {
   bool acceptFeasible = false;
   double feasibleStretch = 1e-3;  //!< the stitch length held to 0.1 % in a feasible state
   //! An anchor to the start (RepeatEnergy::anchor), for a bare --relax on a chart with tucks or
-  //! misses or on moved loops: every yarn moved by d everywhere costs this times the start's
+  //! misses or on moved loops, and the start of the anchor continuation (anchorRelease) of
+  //! --relax=physical there: every yarn moved by d everywhere costs this times the start's
   //! bending energy. 0: off.
   double anchor = 0.0;
   //! A shorter radius continuation for a many-cell repeat held by the anchor (a knitout body with
@@ -90,10 +93,6 @@ struct PhysicalRelaxOptions {
   double anchorRelease = 0.0;
   //! Below this times options.anchor the anchor goes to 0 for the last stage.
   double anchorReleaseFloor = 1e-4;
-  //! With anchorRelease: when the last stage (no anchor) reaches no stationary point that clears
-  //! d, holds the lengths and keeps the crossings, return the stationary point of the smallest
-  //! anchor reached (reported with that anchor) instead of failing.
-  bool acceptAnchored = false;
 };
 
 //! One stage of the anchor continuation (PhysicalRelaxOptions::anchorRelease), as it ended.
