@@ -30,6 +30,7 @@ add_library(knitsim_core
   src/mechanics/free_boundary.cpp
   src/mechanics/physical.cpp
   src/mechanics/relax_progress.cpp
+  src/mechanics/two_layer_relax.cpp
   src/fabric.cpp
   src/surface/sweep.cpp
   src/surface/ply.cpp

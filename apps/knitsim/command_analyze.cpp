@@ -91,6 +91,23 @@ void writePhysicalRelaxation(std::ostream& out, const PhysicalRelaxation& r, con
   row(out, "  max stretch", fixed(r.maxStretch, 6), "relative, per cell");
 }
 
+// A two-layer knitout body's relaxation (relaxTwoLayer): cleared near the drawn yarns (a bare
+// --relax) or a tube relaxed physically along its length.
+void writeTwoLayerRelaxation(std::ostream& out, const PhysicalRelaxation& r) {
+  const bool clear = r.anchor > 0.0;
+  row(out, "relaxation", "", clear ? "(--relax, two layers: the yarns moved as little as it takes to clear d)"
+                                   : "(--relax=physical, a tube: elastic yarns, its length free)");
+  row(out, "  converged", r.converged ? "yes" : "no",
+      std::to_string(r.iterations) + " iterations, " + std::to_string(r.stages) + " radius stages, " +
+          fixed(r.seconds, 3) + " s" + (r.iterations == 0 ? " (clear of d as drawn: nothing moved)" : ""));
+  row(out, "  clearance before", fixed(r.clearanceBefore, 6), "mm, every pair of yarns of the body");
+  row(out, "  clearance", fixed(r.clearance, 6), "mm (d = " + fixed(r.yarnDiameter, 6) + ")");
+  row(out, "  max stretch", fixed(r.maxStretch, 6), "relative, per cell (of its drawn length)");
+  row(out, "  crossings kept", std::to_string(r.crossingCount), "same yarn in front at each, linking kept");
+  if (!clear)
+    row(out, "  relaxed C", fixed(r.courseSpacing, 6), "mm (was " + fixed(r.courseSpacingBefore, 6) + ")");
+}
+
 void writeFreeRelaxation(std::ostream& out, const FreeRelaxation& r) {
   row(out, "relaxation", "", "(--relax=physical --boundary free: the whole fabric, its edges free)");
   row(out, "  converged", r.converged ? "yes" : "no",
@@ -207,6 +224,8 @@ void addAnalyzeCommand(CLI::App& app, Action& action) {
             r["course_spacing_mm"] = analysis.loop.courseSpacing;
             r["wales_per_cm"] = analysis.walesPerCm;
             r["courses_per_cm"] = analysis.coursesPerCm;
+            // A two-layer body: cleared near the drawn yarns (anchored), or a tube relaxed physically.
+            if (fabric.isTwoLayer()) r["method"] = physical->anchor > 0.0 ? "clear" : "physical";
             j["relaxation"] = r;
           }
           if (const FreeRelaxation* free = fabric.freeRelaxation()) j["relaxation"] = freeRelaxationToJson(*free);
@@ -215,7 +234,10 @@ void addAnalyzeCommand(CLI::App& app, Action& action) {
         } else {
           writeTable(out, analysis);
           if (fabric.relaxation()) writeRelaxation(out, *fabric.relaxation());
-          if (fabric.physicalRelaxation()) writePhysicalRelaxation(out, *fabric.physicalRelaxation(), analysis);
+          if (fabric.physicalRelaxation() && fabric.isTwoLayer())
+            writeTwoLayerRelaxation(out, *fabric.physicalRelaxation());
+          else if (fabric.physicalRelaxation())
+            writePhysicalRelaxation(out, *fabric.physicalRelaxation(), analysis);
           if (const FreeRelaxation* free = fabric.freeRelaxation()) writeFreeRelaxation(out, *free);
           if (engineering) writeEngineeringTable(out, *engineering);
           else row(out, "fabric engineering", "-", "(give --stitch-length and --yarn-count)");

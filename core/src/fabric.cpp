@@ -11,6 +11,7 @@
 #include "knitsim/errors.hpp"
 #include "knitsim/geometry/two_layer.hpp"
 #include "knitsim/mechanics/free_boundary.hpp"
+#include "knitsim/mechanics/two_layer_relax.hpp"
 
 namespace knitsim {
 
@@ -176,8 +177,10 @@ StitchPattern patternOf(const FabricSpec& spec) {
 // What the two-layer geometry does not do yet, refused by the option that asks for it.
 void checkTwoLayer(const FabricSpec& spec) {
   const std::string what = "the two-layer fabric of " + spec.knitoutFile;
-  if (spec.relax)
-    throw InvalidParameterError("relax", what + " is not relaxed yet: leave out --relax");
+  // The body is relaxed as a periodic repeat of itself (two_layer_relax.hpp): nothing free round it.
+  if (spec.relax && spec.relaxMode == RelaxMode::Physical && spec.relaxBoundary == RelaxBoundary::Free)
+    throw InvalidParameterError("boundary", what + " is relaxed as a periodic repeat of its body: leave out "
+                                                   "--boundary free");
   // A jacquard's colour chart comes from its carriers, not from a file.
   if (spec.colorwork && !spec.colorworkFile.empty())
     throw InvalidParameterError("colorwork", what + " takes no colourwork: leave out --colorwork");
@@ -191,6 +194,32 @@ void checkTwoLayer(const FabricSpec& spec) {
       throw InvalidParameterError("data_point_displacements", what + " takes no displacements");
 }
 
+bool sameLoop(const LoopParameters& a, const LoopParameters& b);
+
+// The relaxed two-layer body: the one carried in the spec when it was made for this loop, yarn
+// and mode (a copy of a relaxed Fabric's spec, the renderer's), else relaxTwoLayer of the drawn
+// paths. Its output loop is the input's, with a physically relaxed tube's course spacing.
+std::shared_ptr<const RelaxedRepeat> relaxedTwoLayer(const FabricSpec& spec,
+                                                     const std::vector<std::vector<CoursePath>>& drawn) {
+  const double d = largestDiameter(spec);
+  const bool physical = spec.relaxMode == RelaxMode::Physical;
+  if (const auto& r = spec.relaxedRepeat)
+    if ((sameLoop(r->input, spec.loop) || sameLoop(r->output, spec.loop)) && r->yarnDiameter == d &&
+        r->stitchLength == spec.stitchLength && (r->report.anchor == 0.0) == physical &&
+        r->report.paths.size() == drawn.size())
+      return r;
+  auto made = std::make_shared<RelaxedRepeat>();
+  made->input = spec.loop;
+  made->yarnDiameter = d;
+  made->stitchLength = spec.stitchLength;
+  PhysicalRelaxOptions options;
+  if (spec.stitchLength) options.maxStretch = 5e-4;  // the yarn fed per needle, held to 0.05 %
+  made->report = relaxTwoLayer(*spec.twoLayer, drawn, spec.loop, d, physical, options);
+  made->output = spec.loop;
+  made->output.courseSpacing = made->report.courseSpacing;
+  return made;
+}
+
 }  // namespace
 
 Fabric::Fabric(FabricSpec spec)
@@ -198,8 +227,15 @@ Fabric::Fabric(FabricSpec spec)
   if (spec_.twoLayer) {
     // Two layers: the paths come from the program's body, not from the chart's cells.
     checkTwoLayer(spec_);
-    spec_.relaxedRepeat.reset();
     paths_ = twoLayerCoursePaths(*spec_.twoLayer, spec_.loop, largestDiameter(spec_));
+    if (spec_.relax) {
+      spec_.relaxedRepeat = relaxedTwoLayer(spec_, paths_);
+      spec_.loop = spec_.relaxedRepeat->output;
+      physical_ = spec_.relaxedRepeat->report;
+      paths_ = physical_->paths;
+    } else {
+      spec_.relaxedRepeat.reset();
+    }
   } else if (spec_.loopMoves && spec_.relax && spec_.relaxMode == RelaxMode::Physical) {
     // Its repeat is the whole body wrapped round: a free relaxation of that is no fabric's.
     throw InvalidParameterError("relax", "the moved loops of " + spec_.knitoutFile +

@@ -1,0 +1,82 @@
+#pragma once
+// Relaxing a two-layer knitout body (a tube, interlock, full rib, a double-bed jacquard): `--relax`
+// on a Fabric whose paths come from twoLayerCoursePaths.
+//
+// The design: the drawn body is turned into a periodic repeat that RepeatEnergy (physical.hpp)
+// takes as it is, and RepeatEnergy's terms (contact, length, anchor, bending) are minimised over
+// it; nothing of the energy is written twice. Fabric and the analysis treat a two-layer body as
+// periodic already (a course's curve runs on into its copy one span over; course m is course 0
+// moved up by m·C, patternClearance measures so), so the repeat is exact, not a wrapped
+// approximation:
+// - a body knitted flat (interlock, full rib, a jacquard): every course turned to run left to
+//   right (a course made right to left is its data points in reverse order, its parameters
+//   1 - t: the same cubic, since the periodic interpolation is unique), so that every yarn's
+//   period is the body's span along +x, RepeatEnergy's one drift. The body is then cut to its
+//   least repeat: the fewest courses p and cells q a course after which its data points recur
+//   (moved by q cells' span); interlock of any width is a repeat of 2 × 2 cells, so the cost does
+//   not grow with the program's size.
+// - a tube knitted in the round: each round is one turn of a helix, drift (0, C, 0) along the
+//   tube. The least run of rounds that recurs (one, for a plain tube) is joined into one yarn
+//   and turned a quarter about z (x' = y, y' = -x), so that its drift is along +x as
+//   RepeatEnergy's is; its y period is set far wider than the tube, so that no copy of it across
+//   touches it: a tube is periodic along its length only, round the tube it is closed.
+// Relaxed, the repeat's data points (its curves at their unchanged parameters) are tiled back over
+// the body, turned back, and every course interpolated again through them with its own
+// parameters and drift (C² cubic courses); the result is measured again on those final curves.
+//
+// Clear (a bare --relax): "move the yarns only as far as it takes to clear d". The energy is the
+// anchor to the drawn yarns (k_a Σ w |X - X_start|², RepeatEnergy::anchor), the contact barrier
+// and the length term (each cell holds its drawn length), with the bending energy at a tenth of
+// its weight as a smoothing (so that where a yarn is pushed aside it bends over a few spans, not
+// one); the period (W and C) is held. The yarns are cleared by a continuation in the contact
+// floor from the drawn clearance up to d (a trial step moving any control point by more than 0.3
+// of the floor is refused, so no yarn jumps another), and accepted when the clearance refined on
+// the curves is at least d·(1 - clearanceMargin), every cell within maxStretch of its length, the
+// linking numbers of every pair of yarns kept (RepeatEnergy::crossingsKept) and every crossing of
+// the xy projection that is still there with the same yarn in front (sameFronts). Yarns that
+// clear d as drawn are left where they are.
+//
+// Physical (--relax=physical), for a tube only: the round is a periodic repeat along the tube
+// with zero stress, its length period free (the course spacing relaxes), round the tube nothing
+// to hold (the yarn is closed round it). Bending EI∫κ², contact, length; no anchor. A body
+// knitted flat has no such honest repeat in this model: the crossing-side term of the physical
+// relaxation (which keeps a knit's legs in front of the head they are pulled through) pairs cells
+// of a chart, and a two-layer course's cells are in yarn order, their parents one or two courses
+// down on either bed, so without it nothing but the contact keeps interlock's loops interlocked;
+// those are refused (Fabric).
+
+#include <optional>
+#include <vector>
+
+#include "knitsim/geometry/loop_model.hpp"
+#include "knitsim/geometry/stitch_geometry.hpp"
+#include "knitsim/geometry/two_layer.hpp"
+#include "knitsim/mechanics/physical.hpp"
+
+namespace knitsim {
+
+//! Relaxes the drawn two-layer body `drawn` (twoLayerCoursePaths(body, loop, yarnDiameter)) for
+//! yarns of diameter `yarnDiameter`; `physical` false: the anchored clearing of a bare --relax,
+//! true: the tube's physical relaxation (InvalidParameterError("relax") for a body knitted flat).
+//! The report's paths are the relaxed courses in the drawn ones' form ([course][slot], course
+//! coordinates, the same cells, parameters and drift, except a physically relaxed tube's drift
+//! (0, C', 0) with its relaxed course spacing C' = report.courseSpacing). Throws NumericalError
+//! with the clearance, stretch and crossings reached when no acceptable state is found.
+[[nodiscard]] PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body,
+                                               const std::vector<std::vector<CoursePath>>& drawn,
+                                               const LoopParameters& loop, double yarnDiameter,
+                                               bool physical, const PhysicalRelaxOptions& options = {});
+
+namespace mechanics {
+
+//! True when every crossing of `before` that is still there in `after` (the nearest crossing of the
+//! same two yarns and images within `reach` samples of it along both yarns) has the same yarn in
+//! front. Crossings that appear or vanish (in pairs, where two yarns slide over each other in
+//! the projection, as a tube's two layers do) are the linking numbers' business
+//! (RepeatEnergy::crossingsKept); where the yarns clear d a crossing's two yarns are at least d
+//! apart in z, so its front cannot flip without one passing through the other.
+[[nodiscard]] bool sameFronts(const std::vector<RepeatEnergy::Crossing>& before,
+                              const std::vector<RepeatEnergy::Crossing>& after, double reach = 2.0);
+
+}  // namespace mechanics
+}  // namespace knitsim
