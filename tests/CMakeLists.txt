@@ -147,6 +147,14 @@ target_compile_definitions(knitsim_knitout_layers_tests PRIVATE
   KNITSIM_EXE="$<TARGET_FILE:knitsim>" KNITSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(knitsim_knitout_layers_tests knitsim)
 gtest_discover_tests(knitsim_knitout_layers_tests DISCOVERY_TIMEOUT 60)
+# A bare --relax on two-layer knitout bodies: the example programs and random tubes, interlocks
+# and full ribs cleared, their lengths and crossings held; the commands on the relaxed yarns.
+add_executable(knitsim_two_layer_relax_tests test_two_layer_relax.cpp)
+target_link_libraries(knitsim_two_layer_relax_tests PRIVATE knitsim::core GTest::gtest_main knitsim::warnings)
+target_compile_definitions(knitsim_two_layer_relax_tests PRIVATE
+  KNITSIM_EXE="$<TARGET_FILE:knitsim>" KNITSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(knitsim_two_layer_relax_tests knitsim)
+gtest_discover_tests(knitsim_two_layer_relax_tests DISCOVERY_TIMEOUT 60)
 # Double-bed jacquard knitout programs from a generator: each carrier's yarn through its course on
 # its beds' layers, in its colour, C², clear of the other yarns; the refused bodies.
 add_executable(knitsim_knitout_jacquard_tests test_knitout_jacquard.cpp)

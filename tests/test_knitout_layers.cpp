@@ -9,7 +9,8 @@
 //   0.9·d at the default loop);
 // - the geometry has one cell per loop of the program's body, and nothing else;
 // - the fabric exports to glTF that the Khronos validator accepts and assimp reads back, and the
-//   commands refuse what the two-layer path does not do yet with exit 2.
+//   commands refuse what the two-layer path does not do yet with exit 2 (a bare --relax is
+//   tests/test_two_layer_relax.cpp's).
 
 #include <gtest/gtest.h>
 
@@ -405,8 +406,7 @@ TEST(KnitoutLayers, CommandsDrawTwoLayersAndRefuseWhatTheyCannot) {
   // What the two-layer path does not do: one line naming the option, exit 2, no file.
   const fs::path none = dir.path() / "none.glb";
   for (const auto& [args, field] :
-       std::vector<std::pair<std::string, std::string>>{{"--relax", "relax"},
-                                                        {"--relax=physical", "relax"},
+       std::vector<std::pair<std::string, std::string>>{{"--relax=physical", "relax"},
                                                         {"-n 7", "wales"}}) {
     r = test::runCommand(exe + " export '" + none.string() + "' --knitout '" + interlock + "' " + args);
     EXPECT_EQ(r.exitCode, 2) << args << ": " << r.err;

@@ -91,12 +91,9 @@ void writePhysicalRelaxation(std::ostream& out, const PhysicalRelaxation& r, con
   row(out, "  max stretch", fixed(r.maxStretch, 6), "relative, per cell");
 }
 
-// A two-layer knitout body's relaxation (relaxTwoLayer): cleared near the drawn yarns (a bare
-// --relax) or a tube relaxed physically along its length.
+// A two-layer knitout body's relaxation (relaxTwoLayer): its yarns cleared near the drawn ones.
 void writeTwoLayerRelaxation(std::ostream& out, const PhysicalRelaxation& r) {
-  const bool clear = r.anchor > 0.0;
-  row(out, "relaxation", "", clear ? "(--relax, two layers: the yarns moved as little as it takes to clear d)"
-                                   : "(--relax=physical, a tube: elastic yarns, its length free)");
+  row(out, "relaxation", "", "(--relax, two layers: the yarns moved as little as it takes to clear d)");
   row(out, "  converged", r.converged ? "yes" : "no",
       std::to_string(r.iterations) + " iterations, " + std::to_string(r.stages) + " radius stages, " +
           fixed(r.seconds, 3) + " s" + (r.iterations == 0 ? " (clear of d as drawn: nothing moved)" : ""));
@@ -104,8 +101,6 @@ void writeTwoLayerRelaxation(std::ostream& out, const PhysicalRelaxation& r) {
   row(out, "  clearance", fixed(r.clearance, 6), "mm (d = " + fixed(r.yarnDiameter, 6) + ")");
   row(out, "  max stretch", fixed(r.maxStretch, 6), "relative, per cell (of its drawn length)");
   row(out, "  crossings kept", std::to_string(r.crossingCount), "same yarn in front at each, linking kept");
-  if (!clear)
-    row(out, "  relaxed C", fixed(r.courseSpacing, 6), "mm (was " + fixed(r.courseSpacingBefore, 6) + ")");
 }
 
 void writeFreeRelaxation(std::ostream& out, const FreeRelaxation& r) {
@@ -224,8 +219,8 @@ void addAnalyzeCommand(CLI::App& app, Action& action) {
             r["course_spacing_mm"] = analysis.loop.courseSpacing;
             r["wales_per_cm"] = analysis.walesPerCm;
             r["courses_per_cm"] = analysis.coursesPerCm;
-            // A two-layer body: cleared near the drawn yarns (anchored), or a tube relaxed physically.
-            if (fabric.isTwoLayer()) r["method"] = physical->anchor > 0.0 ? "clear" : "physical";
+            // A two-layer body: its yarns cleared near the drawn ones (anchored).
+            if (fabric.isTwoLayer()) r["method"] = "clear";
             j["relaxation"] = r;
           }
           if (const FreeRelaxation* free = fabric.freeRelaxation()) j["relaxation"] = freeRelaxationToJson(*free);

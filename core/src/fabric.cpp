@@ -177,10 +177,11 @@ StitchPattern patternOf(const FabricSpec& spec) {
 // What the two-layer geometry does not do yet, refused by the option that asks for it.
 void checkTwoLayer(const FabricSpec& spec) {
   const std::string what = "the two-layer fabric of " + spec.knitoutFile;
-  // The body is relaxed as a periodic repeat of itself (two_layer_relax.hpp): nothing free round it.
-  if (spec.relax && spec.relaxMode == RelaxMode::Physical && spec.relaxBoundary == RelaxBoundary::Free)
-    throw InvalidParameterError("boundary", what + " is relaxed as a periodic repeat of its body: leave out "
-                                                   "--boundary free");
+  // Cleared by a bare --relax near the drawn yarns; no elastic relaxation holds its layers'
+  // loops interlaced (knitsim/mechanics/two_layer_relax.hpp says why).
+  if (spec.relax && spec.relaxMode == RelaxMode::Physical)
+    throw InvalidParameterError("relax", what + " is cleared by a bare --relax (anchored to the drawn yarns), "
+                                               "not relaxed physically: use --relax, not --relax=physical");
   // A jacquard's colour chart comes from its carriers, not from a file.
   if (spec.colorwork && !spec.colorworkFile.empty())
     throw InvalidParameterError("colorwork", what + " takes no colourwork: leave out --colorwork");
@@ -196,17 +197,14 @@ void checkTwoLayer(const FabricSpec& spec) {
 
 bool sameLoop(const LoopParameters& a, const LoopParameters& b);
 
-// The relaxed two-layer body: the one carried in the spec when it was made for this loop, yarn
-// and mode (a copy of a relaxed Fabric's spec, the renderer's), else relaxTwoLayer of the drawn
-// paths. Its output loop is the input's, with a physically relaxed tube's course spacing.
+// The cleared two-layer body: the one carried in the spec when it was made for this loop and yarn
+// (a copy of a relaxed Fabric's spec, the renderer's), else relaxTwoLayer of the drawn paths.
 std::shared_ptr<const RelaxedRepeat> relaxedTwoLayer(const FabricSpec& spec,
                                                      const std::vector<std::vector<CoursePath>>& drawn) {
   const double d = largestDiameter(spec);
-  const bool physical = spec.relaxMode == RelaxMode::Physical;
   if (const auto& r = spec.relaxedRepeat)
-    if ((sameLoop(r->input, spec.loop) || sameLoop(r->output, spec.loop)) && r->yarnDiameter == d &&
-        r->stitchLength == spec.stitchLength && (r->report.anchor == 0.0) == physical &&
-        r->report.paths.size() == drawn.size())
+    if (sameLoop(r->input, spec.loop) && r->yarnDiameter == d && r->stitchLength == spec.stitchLength &&
+        r->report.anchor > 0.0 && r->report.paths.size() == drawn.size())
       return r;
   auto made = std::make_shared<RelaxedRepeat>();
   made->input = spec.loop;
@@ -214,9 +212,8 @@ std::shared_ptr<const RelaxedRepeat> relaxedTwoLayer(const FabricSpec& spec,
   made->stitchLength = spec.stitchLength;
   PhysicalRelaxOptions options;
   if (spec.stitchLength) options.maxStretch = 5e-4;  // the yarn fed per needle, held to 0.05 %
-  made->report = relaxTwoLayer(*spec.twoLayer, drawn, spec.loop, d, physical, options);
-  made->output = spec.loop;
-  made->output.courseSpacing = made->report.courseSpacing;
+  made->report = relaxTwoLayer(*spec.twoLayer, drawn, spec.loop, d, options);
+  made->output = spec.loop;  // W and C held
   return made;
 }
 

@@ -483,7 +483,7 @@ bool sameFronts(const std::vector<RepeatEnergy::Crossing>& before,
 }  // namespace mechanics
 
 PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std::vector<CoursePath>>& drawn,
-                                 const LoopParameters& loop, double yarnDiameter, bool physical,
+                                 const LoopParameters& loop, double yarnDiameter,
                                  const PhysicalRelaxOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto elapsed = [t0] {
@@ -495,11 +495,6 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
   const double scale = loopLength(loop);  // the variables' unit: a Table I loop's yarn
   const double tol = 1e-9 * scale;
   Repeat rep = repeatOf(drawn, loop.courseSpacing, tol);
-  if (physical && !rep.tube)
-    throw InvalidParameterError("relax", "the two-layer fabric of " + body.source +
-                                             " is knitted flat; --relax=physical relaxes tubes only (the "
-                                             "crossing sides that hold interlocked layers are not modelled): "
-                                             "use --relax");
   const double d = yarnDiameter / scale;
   // Each cell's drawn yarn, measured by the energy's own quadrature (targets 1: stretch = ℓ - 1).
   std::vector<std::vector<double>> ones;
@@ -536,8 +531,10 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
   report.clearanceBefore = energy.clearance(x, 2.0 * d) * scale;
   const double rowSpacing = rep.tube ? 0.0 : rep.spacing, hrep = rep.tube ? x[ci] * scale : rep.rows * rep.spacing;
   const auto crossingsBefore = crossingsOf(rep.start, rowSpacing, hrep);
+  const double anchor = std::max(options.anchor, 1.0);
+  report.anchor = anchor;
   // Yarns that clear d already are left as drawn (a bare --relax moves them only as far as it takes).
-  if (!physical && report.clearanceBefore >= yarnDiameter * (1.0 - options.clearanceMargin)) {
+  if (report.clearanceBefore >= yarnDiameter * (1.0 - options.clearanceMargin)) {
     report.paths = drawn;
     report.clearance = report.clearanceBefore;
     report.courseSpacing = loop.courseSpacing;
@@ -549,13 +546,11 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
   
   VecX g0 = VecX::Zero(x.size());
   const double bend0 = energy.bending(x, g0);
-  const double bendingWeight = physical ? 1.0 : kClearBending;
+  const double bendingWeight = kClearBending;
   const double cells = std::max(1, energy.cellCount());
   // The clearing's barrier starts stiff against its anchor: it makes room in a stage or two.
-  double stiffness = (physical ? 1e-3 : 0.3) * bend0 / cells;
+  double stiffness = 0.3 * bend0 / cells;
   const VecX anchorAt = x;
-  const double anchor = physical ? 0.0 : std::max(options.anchor, 1.0);
-  report.anchor = anchor;
   const double anchorStiffness = anchor * bend0 / (std::max(1, energy.yarnCount()) * d * d);
   VecX multipliers = VecX::Zero(energy.cellCount());
   double penalty = 2e3;
@@ -573,15 +568,14 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
     double floor = finalStage ? finalFloor + floorBoost
                               : std::max(floorNow, std::min(finalFloor + floorBoost, 0.97 * rmin));
     double activation = finalActivation + floorBoost;
-    if (!physical && !finalStage) activation = std::max(activation, floor * 1.05);
-    if (physical && !finalStage) activation = std::min(activation, std::max(1.3 * rmin, floor * 1.2));
+    if (!finalStage) activation = std::max(activation, floor * 1.05);
     if (activation <= floor * 1.001) activation = floor * 1.05;
     floorNow = floor;
     Objective f{energy, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, nullptr, nullptr, 0.0, {}, {}, kInf, {}, kInf};
     f.floor = floor, f.activation = activation, f.stiffness = stiffness, f.penalty = penalty;
     f.maxMove = 0.3 * floor, f.bending = bendingWeight, f.multipliers = &multipliers;
     if (anchor > 0.0) f.anchorAt = &anchorAt, f.anchorStiffness = anchorStiffness;
-    f.held = physical ? std::vector<Eigen::Index>{ci} : std::vector<Eigen::Index>{wi, ci};
+    f.held = {wi, ci};
     const int rounds = finalStage ? 16 : 1;
     double lastStretch = kInf;
     for (int round = 0; round < rounds; ++round) {
@@ -591,13 +585,13 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
       const int budget = std::min(options.maxIterations - iterations, finalStage ? 3000 : options.stageIterations);
       // The clearing asks for a feasible state, not a deep minimum: LBFGS stops at the acceptance
       // gradient, and the rounds update the lengths' multipliers.
-      iterations += minimize(f, x, budget, finalStage && physical ? 0.01 * accept : accept, gradientNorm);
+      iterations += minimize(f, x, budget, accept, gradientNorm);
       stretch = energy.stretch(x);
       multipliers += penalty * stretch;
       const double worst = stretch.cwiseAbs().maxCoeff();
       if (worst > 0.25 * lastStretch) penalty = std::min(penalty * 4.0, 1e7);
       lastStretch = worst;
-      reportRelaxProgress({.method = physical ? "physical" : "clear", .stage = report.stages + 1,
+      reportRelaxProgress({.method = "clear", .stage = report.stages + 1,
                            .finalStage = finalStage, .radiusFraction = floor / d, .iterations = iterations,
                            .maxIterations = options.maxIterations, .energy = f.bestEnergy,
                            .gradientNorm = gradientNorm, .gradientTolerance = accept,
@@ -613,6 +607,9 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
       clearance = energy.clearance(x, 2.0 * d);
       if (clearance >= need && stretch.cwiseAbs().maxCoeff() < options.maxStretch) break;
       if (clearance < need) floorBoost += (need - clearance) + 0.25 * options.clearanceMargin * d;
+      // The curves keep closer than the samples by more than 2 % of d: more samples would be
+      // needed, not a thicker contact (the search ends; the message says how far it got).
+      if (floorBoost > 0.02 * d) break;
       if (iterations >= options.maxIterations) break;
       continue;
     }
@@ -627,7 +624,7 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
   report.gradientTolerance = accept;
   report.iterations = iterations;
   report.repeatWidth = report.repeatWidthBefore;
-  report.courseSpacing = rep.tube ? x[wi] * scale / rep.rows : loop.courseSpacing;
+  report.courseSpacing = loop.courseSpacing;
 
   // The result as Fabric will have it, measured again on its own curves.
   report.paths = bodyPaths(rep, x, scale, drawn);
@@ -642,24 +639,19 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
   report.seconds = elapsed();
   const bool clear = report.clearance >= yarnDiameter * (1.0 - options.clearanceMargin);
   const bool held = report.maxStretch < 5e-3;
-  // The clearing keeps every crossing's front; the physical relaxation its linking numbers (strands
-  // of one round may slide over each other in pairs).
+  // Every crossing still there keeps its front, and the linking numbers are kept (crossings of
+  // a tube's two layers appear and vanish in pairs as they slide over each other).
   const bool kept = RepeatEnergy::crossingsKept(crossingsBefore, crossingsAfter) &&
                     mechanics::sameFronts(crossingsBefore, crossingsAfter);
-  // A round that straightened its yarn climbs by much of its length: the tube came apart.
-  const bool holds = !physical || report.courseSpacing < 0.25 * scale * rep.cells;
   report.converged = gradientNorm <= accept;
   report.accepted = report.converged ? RelaxAcceptance::Stationary : RelaxAcceptance::Feasible;
-  if (physical && !report.converged) report.accepted = RelaxAcceptance::Stationary;
-  if (!(clear && held && kept && holds) || (physical && !report.converged)) {
+  if (!(clear && held && kept)) {
     std::ostringstream msg;
-    msg << "relax: the two-layer fabric of " << body.source << " was not "
-        << (physical ? "relaxed" : "cleared") << " after " << iterations << " iterations in " << report.stages
-        << " stages: clearance " << report.clearance << " mm of d = " << yarnDiameter << " mm, stretch "
-        << report.maxStretch << " (at most 0.005), gradient norm " << gradientNorm << " (tolerance " << accept
-        << ")" << (kept ? "" : ", and a crossing changed its front (" + std::to_string(crossingsBefore.size()) +
-                                   " crossings before, " + std::to_string(crossingsAfter.size()) + " after)")
-        << (holds ? "" : ", and the yarn straightened (the tube came apart)");
+    msg << "relax: the two-layer fabric of " << body.source << " was not cleared after " << iterations
+        << " iterations in " << report.stages << " stages: clearance " << report.clearance << " mm of d = "
+        << yarnDiameter << " mm, stretch " << report.maxStretch << " (at most 0.005)"
+        << (kept ? "" : ", and a crossing changed its front (" + std::to_string(crossingsBefore.size()) +
+                            " crossings before, " + std::to_string(crossingsAfter.size()) + " after)");
     throw NumericalError(msg.str());
   }
   return report;

@@ -36,14 +36,14 @@
 // the xy projection that is still there with the same yarn in front (sameFronts). Yarns that
 // clear d as drawn are left where they are.
 //
-// Physical (--relax=physical), for a tube only: the round is a periodic repeat along the tube
-// with zero stress, its length period free (the course spacing relaxes), round the tube nothing
-// to hold (the yarn is closed round it). Bending EI∫κ², contact, length; no anchor. A body
-// knitted flat has no such honest repeat in this model: the crossing-side term of the physical
-// relaxation (which keeps a knit's legs in front of the head they are pulled through) pairs cells
-// of a chart, and a two-layer course's cells are in yarn order, their parents one or two courses
-// down on either bed, so without it nothing but the contact keeps interlock's loops interlocked;
-// those are refused (Fabric).
+// --relax=physical is refused for two layers (Fabric). A tube in the round would be an honest
+// periodic repeat along its length (its course spacing free, nothing to hold round it), and the
+// same terms without the anchor were tried on tube.k: after 100 000 iterations the gradient norm
+// was 45 against a tolerance of 0.42 and the linking numbers had changed (236 crossings, 186
+// after): the crossing-side term of relaxPhysical, which keeps a knit's legs on their side of
+// the head they are pulled through, pairs the cells of a chart, and a two-layer course's cells
+// are in yarn order with their parents one or two courses down on either bed, so nothing but
+// the contact holds the loops interlaced. The same holds for interlock and full rib knitted flat.
 
 #include <optional>
 #include <vector>
@@ -55,17 +55,21 @@
 
 namespace knitsim {
 
-//! Relaxes the drawn two-layer body `drawn` (twoLayerCoursePaths(body, loop, yarnDiameter)) for
-//! yarns of diameter `yarnDiameter`; `physical` false: the anchored clearing of a bare --relax,
-//! true: the tube's physical relaxation (InvalidParameterError("relax") for a body knitted flat).
-//! The report's paths are the relaxed courses in the drawn ones' form ([course][slot], course
-//! coordinates, the same cells, parameters and drift, except a physically relaxed tube's drift
-//! (0, C', 0) with its relaxed course spacing C' = report.courseSpacing). Throws NumericalError
-//! with the clearance, stretch and crossings reached when no acceptable state is found.
+//! Clears the drawn two-layer body `drawn` (twoLayerCoursePaths(body, loop, yarnDiameter)) for
+//! yarns of diameter `yarnDiameter`, as the header comment says. The report's paths are the
+//! relaxed courses in the drawn ones' form ([course][slot], course coordinates, the same cells,
+//! parameters and drift); its anchor is above 0, its iterations 0 when the drawn yarns clear d
+//! already (the paths are then the drawn ones); clearanceBefore and clearance are measured over
+//! every pair of stretches of yarn more than 3·d apart along it (a tube's hairpins at its edges
+//! included, which Fabric's analysis does not compare). Options: samplesPerSpan,
+//! clearanceMargin, activation, maxStretch (the cells' length error aimed at, < 0.5 %),
+//! gradientTolerance, maxIterations, maxStages, stageIterations, anchor (at least 1). Throws
+//! NumericalError with the clearance, stretch and crossings reached when no acceptable state is
+//! found.
 [[nodiscard]] PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body,
                                                const std::vector<std::vector<CoursePath>>& drawn,
                                                const LoopParameters& loop, double yarnDiameter,
-                                               bool physical, const PhysicalRelaxOptions& options = {});
+                                               const PhysicalRelaxOptions& options = {});
 
 namespace mechanics {
 

@@ -1,0 +1,374 @@
+// A bare --relax on two-layer knitout fabrics (knitsim/mechanics/two_layer_relax.hpp,
+// docs/knitout.md "Relaxing two-layer fabrics"): the example programs and seeded random tubes,
+// interlocks and full ribs, each checked against its drawn body by invariants of the result:
+// - the yarns clear d: the relaxation's own measure (every pair of stretches more than 3·d apart
+//   along a yarn), the analysis's, and one measured here over every pair of cells that are not
+//   neighbours along a yarn (within d·(1 - kClearanceTolerance): the contact acts on samples);
+// - every cell's yarn within 0.5 % of its drawn length (polylines of the Fabric's curves);
+// - at every crossing of two cells in the xy projection found both before and after, the same
+//   yarn in front, and nearly every crossing still found;
+// - every course a C² cubic through its data points (a tube's rounds helix turns);
+// - `--relax=physical` refused with one line, and the commands using the relaxed yarns.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include "knitsim/analysis/analysis.hpp"
+#include "knitsim/fabric.hpp"
+#include "knitsim/geometry/two_layer.hpp"
+#include "knitsim/spec/spec.hpp"
+#include "crossings_check.hpp"
+#include "process.hpp"
+#include "temp_dir.hpp"
+#include "test_support.hpp"
+
+namespace knitsim {
+namespace {
+
+namespace fs = std::filesystem;
+using test::kOptimizedBuild;
+using test::testSeed;
+
+const fs::path kData = fs::path(KNITSIM_SOURCE_DIR) / "tests" / "data" / "knitout";
+
+// The contact acts on samples of the curves, between which two crossing yarns come closer (the
+// free relaxation's tolerance for the same, free_boundary.hpp).
+constexpr double kClearanceTolerance = 0.02;
+constexpr double kLengthTolerance = 5e-3;
+
+class TempDir : public test::TempDir {
+ public:
+  TempDir() : test::TempDir("knitsim_two_layer_relax") {}
+};
+
+// A tube on needles 1..n of both beds, front left to right and back right to left, a knit
+// cast-on round then `rounds` rounds.
+std::string tubeProgram(int needles, int rounds) {
+  std::ostringstream k;
+  k << ";!knitout-2\n;;Carriers: 1 2 3 4 5 6 7 8 9 10\n;;Gauge: 15\ninhook 3\n";
+  for (int r = 0; r <= rounds; ++r) {
+    for (int j = 1; j <= needles; ++j) k << "knit + f" << j << " 3\n";
+    if (r == 0) k << "releasehook 3\n";
+    for (int j = needles; j >= 1; --j) k << "knit - b" << j << " 3\n";
+  }
+  k << "outhook 3\n";
+  return k.str();
+}
+
+// Interlock as ke-interlock.k knits it: passes right to left knit f of even and b of odd needles,
+// passes left to right f of odd and b of even, no cast-on.
+std::string interlockProgram(int needles, int courses) {
+  std::ostringstream k;
+  k << ";!knitout-2\n;;Carriers: 1 2 3 4 5 6 7 8 9 10\n;;Gauge: 15\ninhook 3\n";
+  for (int c = 0; c < courses; ++c) {
+    if (c % 2 == 0)
+      for (int j = needles; j >= 1; --j) k << "knit - " << (j % 2 == 0 ? "f" : "b") << j << " 3\n";
+    else
+      for (int j = 1; j <= needles; ++j) k << "knit + " << (j % 2 == 1 ? "f" : "b") << j << " 3\n";
+    if (c == 0) k << "releasehook 3\n";
+  }
+  k << "outhook 3\n";
+  return k.str();
+}
+
+// Full rib at racking 0.25: every pass knits f and b of each needle index, a knit cast-on pass.
+std::string fullRibProgram(int needles, int courses) {
+  std::ostringstream k;
+  k << ";!knitout-2\n;;Carriers: 1 2 3 4 5 6 7 8 9 10\n;;Gauge: 15\ninhook 3\nrack 0.25\n";
+  for (int c = 0; c <= courses; ++c) {
+    if (c % 2 == 0)
+      for (int j = 1; j <= needles; ++j) k << "knit + f" << j << " 3\nknit + b" << j << " 3\n";
+    else
+      for (int j = needles; j >= 1; --j) k << "knit - b" << j << " 3\nknit - f" << j << " 3\n";
+    if (c == 0) k << "releasehook 3\n";
+  }
+  k << "outhook 3\n";
+  return k.str();
+}
+
+fs::path writeProgram(const TempDir& dir, const std::string& name, const std::string& text) {
+  const fs::path p = dir.path() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+Fabric fabricOf(const fs::path& program, double d, bool relax) {
+  FabricSpec spec;
+  setSpecField(spec, "knitout", program.string());
+  setSpecField(spec, "yarn_diameter", std::to_string(d));
+  if (relax) setSpecField(spec, "relax", "true");
+  return Fabric(resolveFabricSpec(spec));
+}
+
+// Cell k of course i sampled at `samples` + 1 points, with the largest step between them.
+std::vector<Vec3> cellSamples(const Fabric& f, int course, int slot, int cell, int samples, double& step) {
+  std::vector<Vec3> points;
+  for (int k = 0; k <= samples; ++k) {
+    points.push_back(f.coursePoint(course, cell + static_cast<double>(k) / samples, slot));
+    if (k > 0) step = std::max(step, (points[static_cast<size_t>(k)] - points[static_cast<size_t>(k - 1)]).norm());
+  }
+  return points;
+}
+
+struct CellId {
+  int course, slot, cell;
+};
+
+// The cells of the body, with coarse samples and their boxes, for the pair searches below.
+struct Cells {
+  std::vector<CellId> ids;
+  std::vector<std::vector<Vec3>> coarse;
+  std::vector<std::array<Vec3, 2>> boxes;
+  double step = 0.0;
+};
+
+Cells cellsOf(const Fabric& f) {
+  Cells c;
+  for (int i = 0; i < f.courses(); ++i)
+    for (int s = 0; s < f.courseYarnCount(i); ++s)
+      for (int k = 0; k < f.wales(); ++k) {
+        c.ids.push_back({i, s, k});
+        c.coarse.push_back(cellSamples(f, i, s, k, 24, c.step));
+        std::array<Vec3, 2> box{c.coarse.back().front(), c.coarse.back().front()};
+        for (const Vec3& p : c.coarse.back()) box[0] = box[0].cwiseMin(p), box[1] = box[1].cwiseMax(p);
+        c.boxes.push_back(box);
+      }
+  return c;
+}
+
+double boxGap(const std::array<Vec3, 2>& a, const std::array<Vec3, 2>& b) {
+  return (b[0] - a[1]).cwiseMax(a[0] - b[1]).cwiseMax(Vec3::Zero()).norm();
+}
+
+// Cells a and b are far enough apart along one yarn to be compared: different yarns, or cells of
+// one course's yarn that are not neighbours along it (a round of a tube runs on into the next).
+bool compared(const Fabric& f, const CellId& a, const CellId& b) {
+  const int n = f.wales();
+  if (f.spec().twoLayer->courses.front().closed) {
+    const long ua = long{a.course} * n + a.cell, ub = long{b.course} * n + b.cell;
+    return std::abs(ua - ub) > 1;
+  }
+  if (a.course != b.course || a.slot != b.slot) return true;
+  const int gap = std::abs(a.cell - b.cell);
+  return gap > 1 && n - gap > 1;
+}
+
+// The least distance between the centrelines of every pair of compared cells that come within
+// `floor`: sampled finely, the closest samples of each pair refined on the curves (alternate
+// golden-section searches on each parameter, over a sample step either side).
+double clearanceOf(const Fabric& f, const Cells& c, double floor, std::string* where = nullptr) {
+  constexpr int kFine = 200;
+  double best = std::numeric_limits<double>::infinity();
+  const auto golden = [](double lo, double hi, const auto& g) {
+    const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+    double x1 = hi - r * (hi - lo), x2 = lo + r * (hi - lo), f1 = g(x1), f2 = g(x2);
+    for (int it = 0; it < 50; ++it) {
+      if (f1 < f2) hi = x2, x2 = x1, f2 = f1, x1 = hi - r * (hi - lo), f1 = g(x1);
+      else lo = x1, x1 = x2, f1 = f2, x2 = lo + r * (hi - lo), f2 = g(x2);
+    }
+    return 0.5 * (lo + hi);
+  };
+  for (size_t a = 0; a < c.ids.size(); ++a)
+    for (size_t b = a + 1; b < c.ids.size(); ++b) {
+      if (boxGap(c.boxes[a], c.boxes[b]) > floor + 2.0 * c.step) continue;
+      if (!compared(f, c.ids[a], c.ids[b])) continue;
+      double coarse = std::numeric_limits<double>::infinity();
+      for (const Vec3& p : c.coarse[a])
+        for (const Vec3& q : c.coarse[b]) coarse = std::min(coarse, (p - q).norm());
+      if (coarse - 2.0 * c.step >= std::min(best, floor)) continue;
+      double step = 0.0;
+      const CellId& ca = c.ids[a];
+      const CellId& cb = c.ids[b];
+      const auto pa = cellSamples(f, ca.course, ca.slot, ca.cell, kFine, step);
+      const auto pb = cellSamples(f, cb.course, cb.slot, cb.cell, kFine, step);
+      double fine = std::numeric_limits<double>::infinity();
+      size_t ia = 0, ib = 0;
+      for (size_t i = 0; i < pa.size(); ++i)
+        for (size_t j = 0; j < pb.size(); ++j)
+          if (const double dist = (pa[i] - pb[j]).norm(); dist < fine) fine = dist, ia = i, ib = j;
+      const auto at = [&](double u, double v) {
+        return (f.coursePoint(ca.course, u, ca.slot) - f.coursePoint(cb.course, v, cb.slot)).norm();
+      };
+      const double h = 1.0 / kFine;
+      double u = ca.cell + static_cast<double>(ia) * h, v = cb.cell + static_cast<double>(ib) * h;
+      for (int round = 0; round < 6; ++round) {
+        u = golden(u - h, u + h, [&](double x) { return at(x, v); });
+        v = golden(v - h, v + h, [&](double y) { return at(u, y); });
+      }
+      const double refined = std::min(fine, at(u, v));
+      if (refined < best && where)
+        *where = "course " + std::to_string(ca.course) + " yarn " + std::to_string(ca.slot) + " cell " +
+                 std::to_string(ca.cell) + " against course " + std::to_string(cb.course) + " yarn " +
+                 std::to_string(cb.slot) + " cell " + std::to_string(cb.cell);
+      best = std::min(best, refined);
+    }
+  return best;
+}
+
+double cellLength(const Fabric& f, const CellId& c) {
+  double step = 0.0, length = 0.0;
+  const auto p = cellSamples(f, c.course, c.slot, c.cell, 400, step);
+  for (size_t k = 1; k < p.size(); ++k) length += (p[k] - p[k - 1]).norm();
+  return length;
+}
+
+// Checks `relaxed` against `drawn` (the same program and yarn, unrelaxed); `what` names the case.
+void checkRelaxed(const Fabric& drawn, const Fabric& relaxed, const std::string& what) {
+  const double d = relaxed.loop().yarnDiameter;
+  ASSERT_TRUE(relaxed.physicalRelaxation().has_value()) << what;
+  const PhysicalRelaxation& r = *relaxed.physicalRelaxation();
+  EXPECT_GT(r.anchor, 0.0) << what;
+  EXPECT_GE(r.clearance, d * (1.0 - 1e-3)) << what << ": the relaxation's own measure";
+  EXPECT_LT(r.maxStretch, kLengthTolerance) << what;
+  EXPECT_GE(analyzeFabric(relaxed).clearance.distance, d * (1.0 - 1e-3)) << what << ": the analysis";
+  // The period is held: W and C, every course's drift.
+  EXPECT_EQ(relaxed.loop().loopWidth, drawn.loop().loopWidth) << what;
+  EXPECT_EQ(relaxed.loop().courseSpacing, drawn.loop().courseSpacing) << what;
+  const Cells after = cellsOf(relaxed), before = cellsOf(drawn);
+  std::string where;
+  EXPECT_GE(clearanceOf(relaxed, after, d, &where), d * (1.0 - kClearanceTolerance))
+      << what << ": sampled here, " << where;
+  // Drawn closer than d (the relaxation had work to do): the yarns moved.
+  if (r.iterations > 0) {
+    EXPECT_LT(r.clearanceBefore, d) << what;
+  } else {
+    EXPECT_GE(r.clearanceBefore, d * (1.0 - 1e-3)) << what;
+  }
+  double worst = 0.0;
+  for (const CellId& c : after.ids)
+    worst = std::max(worst, std::abs(cellLength(relaxed, c) / cellLength(drawn, c) - 1.0));
+  EXPECT_LT(worst, kLengthTolerance) << what << ": a cell's yarn length changed by " << worst;
+  // The crossings of every pair of cells that overlap in the projection, before and after.
+  int found = 0, kept = 0;
+  for (size_t a = 0; a < before.ids.size(); ++a)
+    for (size_t b = a + 1; b < before.ids.size(); ++b) {
+      const auto& ba = before.boxes[a];
+      const auto& bb = before.boxes[b];
+      if (ba[1].x() < bb[0].x() - d || bb[1].x() < ba[0].x() - d || ba[1].y() < bb[0].y() - d ||
+          bb[1].y() < ba[0].y() - d)
+        continue;
+      const CellId& ca = before.ids[a];
+      const CellId& cb = before.ids[b];
+      if (!compared(drawn, ca, cb)) continue;
+      const auto stretch = [](const Fabric& f, const CellId& c) {
+        return test::sampleStretch(f, c.course, c.slot, c.cell, c.cell + 1, 96);
+      };
+      const auto xs0 = test::crossings(stretch(drawn, ca), stretch(drawn, cb));
+      const auto xs1 = test::crossings(stretch(relaxed, ca), stretch(relaxed, cb));
+      for (const test::Crossing& x : xs0) {
+        ++found;
+        const test::Crossing* match = nullptr;
+        double gap = 0.05;
+        for (const test::Crossing& y : xs1)
+          if (const double g = std::max(std::abs(y.ua - x.ua), std::abs(y.ub - x.ub)); g < gap) gap = g, match = &y;
+        if (!match) continue;
+        ++kept;
+        EXPECT_EQ(x.za > x.zb, match->za > match->zb)
+            << what << ": the front changed where course " << ca.course << " cell " << ca.cell
+            << " crosses course " << cb.course << " cell " << cb.cell << " (u " << x.ua << ", " << x.ub << ")";
+      }
+    }
+  EXPECT_GT(found, 0) << what;
+  EXPECT_GE(kept, 0.9 * found) << what << ": " << kept << " of " << found << " crossings still there";
+  test::checkCoursesC2(relaxed, what, relaxed.spec().twoLayer->courses.front().closed, 5);
+}
+
+// The example programs, at the default yarn and (where the default clears already) a thicker
+// one; interlock's 38 courses and the jacquards' 16 in the optimised build only.
+void checkExample(const char* file, double d) {
+  const std::string what = std::string(file) + " at d " + std::to_string(d);
+  const fs::path program = kData / file;
+  checkRelaxed(fabricOf(program, d, false), fabricOf(program, d, true), what);
+}
+
+TEST(TwoLayerRelax, TubeClearsItsHairpinsAndLayers) { checkExample("tube.k", 0.16); }
+
+TEST(TwoLayerRelax, FullRibClearsAThickerYarn) {
+  checkExample("full-rib.k", 0.16);  // clear as drawn: nothing moves
+  checkExample("full-rib.k", 0.22);
+}
+
+TEST(TwoLayerRelax, InterlockClears) {
+  if (!kOptimizedBuild) GTEST_SKIP() << "38 courses of 30 loops: the optimised build checks them";
+  checkExample("ke-interlock.k", 0.16);
+}
+
+TEST(TwoLayerRelax, JacquardsClear) {
+  if (!kOptimizedBuild) GTEST_SKIP() << "16 courses of 32 cells and 2 yarns: the optimised build checks them";
+  checkExample("jacquard-birdseye.k", 0.16);  // clear as drawn
+  checkExample("jacquard-ladder.k", 0.2);
+}
+
+// Seeded random tubes, interlocks and full ribs, at yarns from the default to thicker ones (the
+// drawn layers' offset follows d, so each draws its own overlaps).
+TEST(TwoLayerRelax, RandomBodiesClearHoldTheirLengthsAndCrossings) {
+  std::mt19937 rng(testSeed(47));
+  TempDir dir;
+  const int trials = kOptimizedBuild ? 6 : 3;
+  for (int trial = 0; trial < trials; ++trial) {
+    const int kind = trial % 3;
+    const int needles = std::uniform_int_distribution<int>(3, kOptimizedBuild ? 8 : 5)(rng) * (kind == 1 ? 2 : 1);
+    const int courses = std::uniform_int_distribution<int>(3, kOptimizedBuild ? 7 : 4)(rng) * (kind == 1 ? 2 : 1);
+    const double d = std::uniform_real_distribution<double>(0.16, 0.22)(rng);
+    const std::string names[] = {"tube", "interlock", "full rib"};
+    const std::string what = names[kind] + " of " + std::to_string(needles) + " needles, " +
+                             std::to_string(courses) + " courses, d " + std::to_string(d) + " (seed " +
+                             std::to_string(testSeed(47)) + ", trial " + std::to_string(trial) + ")";
+    const std::string text = kind == 0   ? tubeProgram(needles, courses)
+                             : kind == 1 ? interlockProgram(needles, courses)
+                                         : fullRibProgram(needles, courses);
+    const fs::path program = writeProgram(dir, "body.k", text);
+    const Fabric drawn = fabricOf(program, d, false);
+    const Fabric relaxed = fabricOf(program, d, true);
+    checkRelaxed(drawn, relaxed, what);
+  }
+}
+
+// The relaxed yarns are what every command uses; --relax=physical is refused with one line.
+TEST(TwoLayerRelax, CommandsUseTheRelaxedYarnsAndRefusePhysical) {
+  TempDir dir;
+  const std::string exe = KNITSIM_EXE;
+  const std::string tube = writeProgram(dir, "tube.k", tubeProgram(4, 3)).string();
+  auto r = test::runCommand(exe + " analyze --json --relax --knitout '" + tube + "'");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const nlohmann::json a = nlohmann::json::parse(r.out);
+  const nlohmann::json& block = a["relaxation"];
+  ASSERT_TRUE(block.is_object()) << r.out;
+  EXPECT_EQ(block["method"], "clear");
+  for (const char* key : {"iterations", "seconds", "converged", "clearance_before_mm", "clearance_mm", "max_stretch"})
+    EXPECT_TRUE(block.contains(key)) << key;
+  EXPECT_GT(block["iterations"].get<int>(), 0);
+  EXPECT_LT(block["clearance_before_mm"].get<double>(), a["yarn_diameter_mm"].get<double>());
+  EXPECT_GE(a["min_clearance_mm"].get<double>(), a["yarn_diameter_mm"].get<double>() * (1.0 - 1e-3));
+  // path and curve write the relaxed yarns: not the drawn ones, and the Fabric's relaxed points.
+  for (const std::string command : {"path", "curve"}) {
+    const auto drawn = test::runCommand(exe + " " + command + " --knitout '" + tube + "'");
+    const auto relaxed = test::runCommand(exe + " " + command + " --relax --knitout '" + tube + "'");
+    ASSERT_EQ(drawn.exitCode, 0) << drawn.err;
+    ASSERT_EQ(relaxed.exitCode, 0) << relaxed.err;
+    EXPECT_NE(drawn.out, relaxed.out) << command;
+  }
+  const fs::path glb = dir.path() / "tube.glb";
+  r = test::runCommand(exe + " export '" + glb.string() + "' --relax --knitout '" + tube + "' --samples-per-loop 8 --sides 6");
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(fs::exists(glb));
+  const fs::path none = dir.path() / "none.glb";
+  r = test::runCommand(exe + " export '" + none.string() + "' --relax=physical --knitout '" + tube + "'");
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_NE(r.err.find("relax:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--relax=physical"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(none));
+}
+
+}  // namespace
+}  // namespace knitsim
