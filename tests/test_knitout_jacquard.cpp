@@ -497,7 +497,7 @@ TEST(KnitoutJacquard, CommandsDrawAJacquardAndRefuseWhatTheyCannot) {
   EXPECT_EQ(r.exitCode, 2) << r.err;
   EXPECT_FALSE(fs::exists(dir.path() / "no.k"));
   for (const auto& [args, field] : std::vector<std::pair<std::string, std::string>>{
-           {"--relax", "relax"}, {"--colorwork '" + diamond + "' --colors '#f2ead8,#1f3a73'", "colorwork"}, {"-n 7", "wales"}}) {
+           {"--relax=physical", "relax"}, {"--colorwork '" + diamond + "' --colors '#f2ead8,#1f3a73'", "colorwork"}, {"-n 7", "wales"}}) {
     r = test::runCommand(exe + " export '" + none.string() + "' --knitout '" + program + "' " + args);
     EXPECT_EQ(r.exitCode, 2) << args << ": " << r.err;
     EXPECT_NE(r.err.find(field + ":"), std::string::npos) << args << ": " << r.err;

@@ -13,8 +13,8 @@
 //   1 - t: the same cubic, since the periodic interpolation is unique), so that every yarn's
 //   period is the body's span along +x, RepeatEnergy's one drift. The body is then cut to its
 //   least repeat: the fewest courses p and cells q a course after which its data points recur
-//   (moved by q cells' span); interlock of any width is a repeat of 2 × 2 cells, so the cost does
-//   not grow with the program's size.
+//   (moved by q cells' span): an interlock with a cast-on, of any width, is a repeat of 2 courses
+//   × 2 cells (ke-interlock.k, which has none, of its 38 courses × 2 cells).
 // - a tube knitted in the round: each round is one turn of a helix, drift (0, C, 0) along the
 //   tube. The least run of rounds that recurs (one, for a plain tube) is joined into one yarn
 //   and turned a quarter about z (x' = y, y' = -x), so that its drift is along +x as
@@ -33,14 +33,15 @@
 // of the floor is refused, so no yarn jumps another), and accepted when the clearance refined on
 // the curves is at least d·(1 - clearanceMargin), every cell within maxStretch of its length, the
 // linking numbers of every pair of yarns kept (RepeatEnergy::crossingsKept) and every crossing of
-// the xy projection that is still there with the same yarn in front (sameFronts). Yarns that
-// clear d as drawn are left where they are.
+// the xy projection that is still there with the same yarn in front (sameFronts; the crossings
+// found on a grid, RepeatEnergy::crossings compares every pair of samples). Yarns that clear d as
+// drawn are left where they are.
 //
 // --relax=physical is refused for two layers (Fabric). A tube in the round would be an honest
 // periodic repeat along its length (its course spacing free, nothing to hold round it), and the
-// same terms without the anchor were tried on tube.k: after 100 000 iterations the gradient norm
-// was 45 against a tolerance of 0.42 and the linking numbers had changed (236 crossings, 186
-// after): the crossing-side term of relaxPhysical, which keeps a knit's legs on their side of
+// same terms without the anchor (the bending at its full weight) were tried on tube.k: after
+// 100 000 iterations the gradient norm was 45 against a tolerance of 0.42 and the crossings had
+// changed (236 before, 186 after): the crossing-side term of relaxPhysical, which keeps a knit's legs on their side of
 // the head they are pulled through, pairs the cells of a chart, and a two-layer course's cells
 // are in yarn order with their parents one or two courses down on either bed, so nothing but
 // the contact holds the loops interlaced. The same holds for interlock and full rib knitted flat.
