@@ -41,10 +41,11 @@
 // periodic repeat along its length (its course spacing free, nothing to hold round it), and the
 // same terms without the anchor (the bending at its full weight) were tried on tube.k: after
 // 100 000 iterations the gradient norm was 45 against a tolerance of 0.42 and the crossings had
-// changed (236 before, 186 after): the crossing-side term of relaxPhysical, which keeps a knit's legs on their side of
-// the head they are pulled through, pairs the cells of a chart, and a two-layer course's cells
-// are in yarn order with their parents one or two courses down on either bed, so nothing but
-// the contact holds the loops interlaced. The same holds for interlock and full rib knitted flat.
+// changed (236 before, 186 after). The crossing-side term of relaxPhysical, which keeps a knit's
+// legs on their side of the head they are pulled through, pairs the cells of a chart, and a
+// two-layer course's cells are in yarn order with their parents one or two courses down on
+// either bed, so nothing but the contact holds the loops interlaced. The same holds for
+// interlock and full rib knitted flat.
 
 #include <optional>
 #include <vector>
