@@ -91,6 +91,18 @@ void writePhysicalRelaxation(std::ostream& out, const PhysicalRelaxation& r, con
   row(out, "  max stretch", fixed(r.maxStretch, 6), "relative, per cell");
 }
 
+// A two-layer knitout body's relaxation (relaxTwoLayer): its yarns cleared near the drawn ones.
+void writeTwoLayerRelaxation(std::ostream& out, const PhysicalRelaxation& r) {
+  row(out, "relaxation", "", "(--relax, two layers: the yarns moved as little as it takes to clear d)");
+  row(out, "  converged", r.converged ? "yes" : "no",
+      std::to_string(r.iterations) + " iterations, " + std::to_string(r.stages) + " radius stages, " +
+          fixed(r.seconds, 3) + " s" + (r.iterations == 0 ? " (clear of d as drawn: nothing moved)" : ""));
+  row(out, "  clearance before", fixed(r.clearanceBefore, 6), "mm, every pair of yarns of the body");
+  row(out, "  clearance", fixed(r.clearance, 6), "mm (d = " + fixed(r.yarnDiameter, 6) + ")");
+  row(out, "  max stretch", fixed(r.maxStretch, 6), "relative, per cell (of its drawn length)");
+  row(out, "  crossings kept", std::to_string(r.crossingCount), "same yarn in front at each, linking kept");
+}
+
 void writeFreeRelaxation(std::ostream& out, const FreeRelaxation& r) {
   row(out, "relaxation", "", "(--relax=physical --boundary free: the whole fabric, its edges free)");
   row(out, "  converged", r.converged ? "yes" : "no",
@@ -207,6 +219,8 @@ void addAnalyzeCommand(CLI::App& app, Action& action) {
             r["course_spacing_mm"] = analysis.loop.courseSpacing;
             r["wales_per_cm"] = analysis.walesPerCm;
             r["courses_per_cm"] = analysis.coursesPerCm;
+            // A two-layer body: its yarns cleared near the drawn ones (anchored).
+            if (fabric.isTwoLayer()) r["method"] = "clear";
             j["relaxation"] = r;
           }
           if (const FreeRelaxation* free = fabric.freeRelaxation()) j["relaxation"] = freeRelaxationToJson(*free);
@@ -215,7 +229,10 @@ void addAnalyzeCommand(CLI::App& app, Action& action) {
         } else {
           writeTable(out, analysis);
           if (fabric.relaxation()) writeRelaxation(out, *fabric.relaxation());
-          if (fabric.physicalRelaxation()) writePhysicalRelaxation(out, *fabric.physicalRelaxation(), analysis);
+          if (fabric.physicalRelaxation() && fabric.isTwoLayer())
+            writeTwoLayerRelaxation(out, *fabric.physicalRelaxation());
+          else if (fabric.physicalRelaxation())
+            writePhysicalRelaxation(out, *fabric.physicalRelaxation(), analysis);
           if (const FreeRelaxation* free = fabric.freeRelaxation()) writeFreeRelaxation(out, *free);
           if (engineering) writeEngineeringTable(out, *engineering);
           else row(out, "fabric engineering", "-", "(give --stitch-length and --yarn-count)");
