@@ -22,11 +22,11 @@
 #include <random>
 #include <sstream>
 
+#include "crossings_check.hpp"
 #include "knitsim/analysis/analysis.hpp"
 #include "knitsim/fabric.hpp"
 #include "knitsim/geometry/two_layer.hpp"
 #include "knitsim/spec/spec.hpp"
-#include "crossings_check.hpp"
 #include "process.hpp"
 #include "temp_dir.hpp"
 #include "test_support.hpp"
@@ -110,11 +110,14 @@ Fabric fabricOf(const fs::path& program, double d, bool relax) {
 }
 
 // Cell k of course i sampled at `samples` + 1 points, with the largest step between them.
-std::vector<Vec3> cellSamples(const Fabric& f, int course, int slot, int cell, int samples, double& step) {
+std::vector<Vec3> cellSamples(const Fabric& f, int course, int slot, int cell, int samples,
+                              double& step) {
   std::vector<Vec3> points;
   for (int k = 0; k <= samples; ++k) {
     points.push_back(f.coursePoint(course, cell + static_cast<double>(k) / samples, slot));
-    if (k > 0) step = std::max(step, (points[static_cast<size_t>(k)] - points[static_cast<size_t>(k - 1)]).norm());
+    if (k > 0)
+      step = std::max(step,
+                      (points[static_cast<size_t>(k)] - points[static_cast<size_t>(k - 1)]).norm());
   }
   return points;
 }
@@ -139,7 +142,8 @@ Cells cellsOf(const Fabric& f) {
         c.ids.push_back({i, s, k});
         c.coarse.push_back(cellSamples(f, i, s, k, 24, c.step));
         std::array<Vec3, 2> box{c.coarse.back().front(), c.coarse.back().front()};
-        for (const Vec3& p : c.coarse.back()) box[0] = box[0].cwiseMin(p), box[1] = box[1].cwiseMax(p);
+        for (const Vec3& p : c.coarse.back())
+          box[0] = box[0].cwiseMin(p), box[1] = box[1].cwiseMax(p);
         c.boxes.push_back(box);
       }
   return c;
@@ -172,8 +176,10 @@ double clearanceOf(const Fabric& f, const Cells& c, double floor, std::string* w
     const double r = 0.5 * (std::sqrt(5.0) - 1.0);
     double x1 = hi - r * (hi - lo), x2 = lo + r * (hi - lo), f1 = g(x1), f2 = g(x2);
     for (int it = 0; it < 50; ++it) {
-      if (f1 < f2) hi = x2, x2 = x1, f2 = f1, x1 = hi - r * (hi - lo), f1 = g(x1);
-      else lo = x1, x1 = x2, f1 = f2, x2 = lo + r * (hi - lo), f2 = g(x2);
+      if (f1 < f2)
+        hi = x2, x2 = x1, f2 = f1, x1 = hi - r * (hi - lo), f1 = g(x1);
+      else
+        lo = x1, x1 = x2, f1 = f2, x2 = lo + r * (hi - lo), f2 = g(x2);
     }
     return 0.5 * (lo + hi);
   };
@@ -206,9 +212,10 @@ double clearanceOf(const Fabric& f, const Cells& c, double floor, std::string* w
       }
       const double refined = std::min(fine, at(u, v));
       if (refined < best && where)
-        *where = "course " + std::to_string(ca.course) + " yarn " + std::to_string(ca.slot) + " cell " +
-                 std::to_string(ca.cell) + " against course " + std::to_string(cb.course) + " yarn " +
-                 std::to_string(cb.slot) + " cell " + std::to_string(cb.cell);
+        *where = "course " + std::to_string(ca.course) + " yarn " + std::to_string(ca.slot) +
+                 " cell " + std::to_string(ca.cell) + " against course " +
+                 std::to_string(cb.course) + " yarn " + std::to_string(cb.slot) + " cell " +
+                 std::to_string(cb.cell);
       best = std::min(best, refined);
     }
   return best;
@@ -229,7 +236,8 @@ void checkRelaxed(const Fabric& drawn, const Fabric& relaxed, const std::string&
   EXPECT_GT(r.anchor, 0.0) << what;
   EXPECT_GE(r.clearance, d * (1.0 - 1e-3)) << what << ": the relaxation's own measure";
   EXPECT_LT(r.maxStretch, kLengthTolerance) << what;
-  EXPECT_GE(analyzeFabric(relaxed).clearance.distance, d * (1.0 - 1e-3)) << what << ": the analysis";
+  EXPECT_GE(analyzeFabric(relaxed).clearance.distance, d * (1.0 - 1e-3))
+      << what << ": the analysis";
   // The period is held: W and C, every course's drift.
   EXPECT_EQ(relaxed.loop().loopWidth, drawn.loop().loopWidth) << what;
   EXPECT_EQ(relaxed.loop().courseSpacing, drawn.loop().courseSpacing) << what;
@@ -269,16 +277,19 @@ void checkRelaxed(const Fabric& drawn, const Fabric& relaxed, const std::string&
         const test::Crossing* match = nullptr;
         double gap = 0.05;
         for (const test::Crossing& y : xs1)
-          if (const double g = std::max(std::abs(y.ua - x.ua), std::abs(y.ub - x.ub)); g < gap) gap = g, match = &y;
+          if (const double g = std::max(std::abs(y.ua - x.ua), std::abs(y.ub - x.ub)); g < gap)
+            gap = g, match = &y;
         if (!match) continue;
         ++kept;
         EXPECT_EQ(x.za > x.zb, match->za > match->zb)
             << what << ": the front changed where course " << ca.course << " cell " << ca.cell
-            << " crosses course " << cb.course << " cell " << cb.cell << " (u " << x.ua << ", " << x.ub << ")";
+            << " crosses course " << cb.course << " cell " << cb.cell << " (u " << x.ua << ", "
+            << x.ub << ")";
       }
     }
   EXPECT_GT(found, 0) << what;
-  EXPECT_GE(kept, 0.9 * found) << what << ": " << kept << " of " << found << " crossings still there";
+  EXPECT_GE(kept, 0.9 * found) << what << ": " << kept << " of " << found
+                               << " crossings still there";
   test::checkCoursesC2(relaxed, what, relaxed.spec().twoLayer->courses.front().closed, 5);
 }
 
@@ -290,7 +301,9 @@ void checkExample(const char* file, double d) {
   checkRelaxed(fabricOf(program, d, false), fabricOf(program, d, true), what);
 }
 
-TEST(TwoLayerRelax, TubeClearsItsHairpinsAndLayers) { checkExample("tube.k", 0.16); }
+TEST(TwoLayerRelax, TubeClearsItsHairpinsAndLayers) {
+  checkExample("tube.k", 0.16);
+}
 
 TEST(TwoLayerRelax, FullRibClearsAThickerYarn) {
   checkExample("full-rib.k", 0.16);  // clear as drawn: nothing moves
@@ -303,7 +316,8 @@ TEST(TwoLayerRelax, InterlockClears) {
 }
 
 TEST(TwoLayerRelax, JacquardsClear) {
-  if (!kOptimizedBuild) GTEST_SKIP() << "16 courses of 32 cells and 2 yarns: the optimised build checks them";
+  if (!kOptimizedBuild)
+    GTEST_SKIP() << "16 courses of 32 cells and 2 yarns: the optimised build checks them";
   checkExample("jacquard-birdseye.k", 0.16);  // clear as drawn
   checkExample("jacquard-ladder.k", 0.2);
 }
@@ -316,13 +330,16 @@ TEST(TwoLayerRelax, RandomBodiesClearHoldTheirLengthsAndCrossings) {
   const int trials = kOptimizedBuild ? 6 : 3;
   for (int trial = 0; trial < trials; ++trial) {
     const int kind = trial % 3;
-    const int needles = std::uniform_int_distribution<int>(3, kOptimizedBuild ? 8 : 5)(rng) * (kind == 1 ? 2 : 1);
-    const int courses = std::uniform_int_distribution<int>(3, kOptimizedBuild ? 7 : 4)(rng) * (kind == 1 ? 2 : 1);
+    const int needles =
+        std::uniform_int_distribution<int>(3, kOptimizedBuild ? 8 : 5)(rng) * (kind == 1 ? 2 : 1);
+    const int courses =
+        std::uniform_int_distribution<int>(3, kOptimizedBuild ? 7 : 4)(rng) * (kind == 1 ? 2 : 1);
     const double d = std::uniform_real_distribution<double>(0.16, 0.22)(rng);
     const std::string names[] = {"tube", "interlock", "full rib"};
     const std::string what = names[kind] + " of " + std::to_string(needles) + " needles, " +
-                             std::to_string(courses) + " courses, d " + std::to_string(d) + " (seed " +
-                             std::to_string(testSeed(47)) + ", trial " + std::to_string(trial) + ")";
+                             std::to_string(courses) + " courses, d " + std::to_string(d) +
+                             " (seed " + std::to_string(testSeed(47)) + ", trial " +
+                             std::to_string(trial) + ")";
     const std::string text = kind == 0   ? tubeProgram(needles, courses)
                              : kind == 1 ? interlockProgram(needles, courses)
                                          : fullRibProgram(needles, courses);
@@ -344,25 +361,30 @@ TEST(TwoLayerRelax, CommandsUseTheRelaxedYarnsAndRefusePhysical) {
   const nlohmann::json& block = a["relaxation"];
   ASSERT_TRUE(block.is_object()) << r.out;
   EXPECT_EQ(block["method"], "clear");
-  for (const char* key : {"iterations", "seconds", "converged", "clearance_before_mm", "clearance_mm", "max_stretch"})
+  for (const char* key :
+       {"iterations", "seconds", "converged", "clearance_before_mm", "clearance_mm", "max_stretch"})
     EXPECT_TRUE(block.contains(key)) << key;
   EXPECT_GT(block["iterations"].get<int>(), 0);
   EXPECT_LT(block["clearance_before_mm"].get<double>(), a["yarn_diameter_mm"].get<double>());
-  EXPECT_GE(a["min_clearance_mm"].get<double>(), a["yarn_diameter_mm"].get<double>() * (1.0 - 1e-3));
+  EXPECT_GE(a["min_clearance_mm"].get<double>(),
+            a["yarn_diameter_mm"].get<double>() * (1.0 - 1e-3));
   // path and curve write the relaxed yarns: not the drawn ones, and the Fabric's relaxed points.
   for (const std::string command : {"path", "curve"}) {
     const auto drawn = test::runCommand(exe + " " + command + " --knitout '" + tube + "'");
-    const auto relaxed = test::runCommand(exe + " " + command + " --relax --knitout '" + tube + "'");
+    const auto relaxed =
+        test::runCommand(exe + " " + command + " --relax --knitout '" + tube + "'");
     ASSERT_EQ(drawn.exitCode, 0) << drawn.err;
     ASSERT_EQ(relaxed.exitCode, 0) << relaxed.err;
     EXPECT_NE(drawn.out, relaxed.out) << command;
   }
   const fs::path glb = dir.path() / "tube.glb";
-  r = test::runCommand(exe + " export '" + glb.string() + "' --relax --knitout '" + tube + "' --samples-per-loop 8 --sides 6");
+  r = test::runCommand(exe + " export '" + glb.string() + "' --relax --knitout '" + tube +
+                       "' --samples-per-loop 8 --sides 6");
   EXPECT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(fs::exists(glb));
   const fs::path none = dir.path() / "none.glb";
-  r = test::runCommand(exe + " export '" + none.string() + "' --relax=physical --knitout '" + tube + "'");
+  r = test::runCommand(exe + " export '" + none.string() + "' --relax=physical --knitout '" + tube +
+                       "'");
   EXPECT_EQ(r.exitCode, 2) << r.err;
   EXPECT_NE(r.err.find("relax:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--relax=physical"), std::string::npos) << r.err;

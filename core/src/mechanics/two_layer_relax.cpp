@@ -23,7 +23,9 @@ using VecX = Eigen::VectorXd;
 using mechanics::RepeatEnergy;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-size_t idx(long i) { return static_cast<size_t>(i); }
+size_t idx(long i) {
+  return static_cast<size_t>(i);
+}
 
 // The bending energy's weight in the clearing (a smoothing beside the anchor, see the header).
 constexpr double kClearBending = 0.1;
@@ -59,8 +61,12 @@ std::vector<Vec3> unreversed(const std::vector<Vec3>& q, const Vec3& drawnDrift)
 }
 
 // A quarter turn about z, and back: a tube's drift (0, C, 0) along +x.
-Vec3 turned(const Vec3& p) { return {p.y(), -p.x(), p.z()}; }
-Vec3 turnedBack(const Vec3& p) { return {-p.y(), p.x(), p.z()}; }
+Vec3 turned(const Vec3& p) {
+  return {p.y(), -p.x(), p.z()};
+}
+Vec3 turnedBack(const Vec3& p) {
+  return {-p.y(), p.x(), p.z()};
+}
 
 bool samePoints(const std::vector<Vec3>& a, const std::vector<Vec3>& b, double tol) {
   if (a.size() != b.size()) return false;
@@ -80,10 +86,10 @@ std::vector<int> divisors(int n) {
 // along +x with the repeat's drift.
 struct Repeat {
   bool tube = false;
-  int rows = 1;    // p: courses (rounds) of the body in the repeat
-  int cells = 0;   // q: cells of a flat course in the repeat (a tube: its round's)
+  int rows = 1;   // p: courses (rounds) of the body in the repeat
+  int cells = 0;  // q: cells of a flat course in the repeat (a tube: its round's)
   int bodyCells = 0;
-  double spacing = 0.0;  // C of the body (a tube: its round's climb)
+  double spacing = 0.0;                           // C of the body (a tube: its round's climb)
   std::vector<std::vector<bool>> reversedCourse;  // [course][slot], flat bodies
   std::vector<std::vector<CoursePath>> start;
 };
@@ -103,8 +109,9 @@ Repeat repeatOf(const std::vector<std::vector<CoursePath>>& paths, double course
   for (const auto& row : paths)
     for (const CoursePath& p : row)
       if (p.columns() != rep.bodyCells || (p.curve.drift().x() == 0.0) != rep.tube)
-        throw InvalidParameterError("relax", "a two-layer body mixes rounds of a tube and courses knitted "
-                                             "flat, or its courses differ in length: it is not relaxed");
+        throw InvalidParameterError("relax",
+                                    "a two-layer body mixes rounds of a tube and courses knitted "
+                                    "flat, or its courses differ in length: it is not relaxed");
   if (rep.tube) {
     for (const auto& row : paths)
       if (row.size() != 1) throw InvalidParameterError("relax", "a tube's round has one yarn");
@@ -155,8 +162,9 @@ Repeat repeatOf(const std::vector<std::vector<CoursePath>>& paths, double course
   for (const auto& row : oriented)
     for (const CoursePath& p : row)
       if ((p.curve.drift() - span).norm() > tol)
-        throw InvalidParameterError("relax", "the courses of a two-layer body span different needles: it is "
-                                             "not relaxed");
+        throw InvalidParameterError("relax",
+                                    "the courses of a two-layer body span different needles: it is "
+                                    "not relaxed");
   if (rows == 0)
     for (const int p : divisors(m)) {
       bool recurs = true;
@@ -177,7 +185,8 @@ Repeat repeatOf(const std::vector<std::vector<CoursePath>>& paths, double course
   const int n = rep.bodyCells;
   const auto recursAfter = [&](int q, Vec3& shift) {
     const CoursePath& first = oriented.front().front();
-    shift = first.dataPoints[idx(long{kCellDataPoints} * q) % first.dataPoints.size()] - first.dataPoints[0];
+    shift = first.dataPoints[idx(long{kCellDataPoints} * q) % first.dataPoints.size()] -
+            first.dataPoints[0];
     if (q == n) shift = span;
     if (std::abs(shift.y()) > tol || std::abs(shift.z()) > tol ||
         (shift * (static_cast<double>(n) / q) - span).norm() > tol)
@@ -187,7 +196,8 @@ Repeat repeatOf(const std::vector<std::vector<CoursePath>>& paths, double course
         for (int j = q; j < n; ++j)
           if (p.cells[idx(j)] != p.cells[idx(j - q)]) return false;
         for (size_t k = idx(long{kCellDataPoints} * q); k < p.dataPoints.size(); ++k)
-          if ((p.dataPoints[k] - p.dataPoints[k - idx(long{kCellDataPoints} * q)] - shift).norm() > tol)
+          if ((p.dataPoints[k] - p.dataPoints[k - idx(long{kCellDataPoints} * q)] - shift).norm() >
+              tol)
             return false;
       }
     return true;
@@ -221,7 +231,8 @@ Repeat repeatOf(const std::vector<std::vector<CoursePath>>& paths, double course
 
 // The repeat's relaxed data points, [row][slot], in mm, in the repeat's frame: its curves (the
 // variables' control points, the start's knots, the drift x[wi]) at the start's parameters.
-std::vector<std::vector<std::vector<Vec3>>> repeatPoints(const Repeat& rep, const VecX& x, double scale) {
+std::vector<std::vector<std::vector<Vec3>>> repeatPoints(const Repeat& rep, const VecX& x,
+                                                         double scale) {
   std::vector<std::vector<std::vector<Vec3>>> out(rep.start.size());
   const Eigen::Index wi = x.size() - 2;
   const Vec3 drift(x[wi] * scale, 0.0, 0.0);
@@ -255,7 +266,8 @@ std::vector<std::vector<CoursePath>> bodyPaths(const Repeat& rep, const VecX& x,
       const size_t j = i % idx(rep.rows);
       CoursePath& p = out[i][0];
       for (size_t k = 0; k < perRound; ++k)
-        p.dataPoints[k] = turnedBack(points[0][0][j * perRound + k]) - Vec3(0.0, static_cast<double>(j) * climb, 0.0);
+        p.dataPoints[k] = turnedBack(points[0][0][j * perRound + k]) -
+                          Vec3(0.0, static_cast<double>(j) * climb, 0.0);
       p.curve = interpolatePeriodic(p.dataPoints, Vec3(0.0, climb, 0.0), p.parameters, 3).curve;
     }
     return out;
@@ -396,7 +408,8 @@ struct Objective {
 
   double operator()(const VecX& x, VecX& g) {
     g.setZero(x.size());
-    if (reference.size() == x.size() && (x - reference).cwiseAbs().maxCoeff() > maxMove) return kInf;
+    if (reference.size() == x.size() && (x - reference).cwiseAbs().maxCoeff() > maxMove)
+      return kInf;
     double e = energy.contact(x, g, floor, activation, stiffness);
     if (!std::isfinite(e)) {
       g.setZero();
@@ -482,7 +495,8 @@ bool sameFronts(const std::vector<RepeatEnergy::Crossing>& before,
 
 }  // namespace mechanics
 
-PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std::vector<CoursePath>>& drawn,
+PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body,
+                                 const std::vector<std::vector<CoursePath>>& drawn,
                                  const LoopParameters& loop, double yarnDiameter,
                                  const PhysicalRelaxOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -491,7 +505,8 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
   };
   if (!std::isfinite(yarnDiameter) || yarnDiameter <= 0.0)
     throw InvalidParameterError("yarn_diameter", "must be a finite length in mm greater than 0");
-  if (drawn.size() != body.courses.size()) throw InvalidInputError("the drawn paths are not the body's courses");
+  if (drawn.size() != body.courses.size())
+    throw InvalidInputError("the drawn paths are not the body's courses");
   const double scale = loopLength(loop);  // the variables' unit: a Table I loop's yarn
   const double tol = 1e-9 * scale;
   Repeat rep = repeatOf(drawn, loop.courseSpacing, tol);
@@ -516,7 +531,8 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
   if (rep.tube) {
     // Across the tube nothing repeats: a y period far wider than the tube.
     double lo = kInf, hi = -kInf;
-    for (const Vec3& p : rep.start[0][0].dataPoints) lo = std::min(lo, p.y()), hi = std::max(hi, p.y());
+    for (const Vec3& p : rep.start[0][0].dataPoints)
+      lo = std::min(lo, p.y()), hi = std::max(hi, p.y());
     x[ci] = (3.0 * (hi - lo) + 20.0 * yarnDiameter) / scale;
   } else {
     x[ci] = rep.spacing / scale;
@@ -529,11 +545,13 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
   report.repeatWidthBefore = body.columns * loop.loopWidth;
   report.courseSpacingBefore = rep.tube ? rep.spacing : loop.courseSpacing;
   report.clearanceBefore = energy.clearance(x, 2.0 * d) * scale;
-  const double rowSpacing = rep.tube ? 0.0 : rep.spacing, hrep = rep.tube ? x[ci] * scale : rep.rows * rep.spacing;
+  const double rowSpacing = rep.tube ? 0.0 : rep.spacing,
+               hrep = rep.tube ? x[ci] * scale : rep.rows * rep.spacing;
   const auto crossingsBefore = crossingsOf(rep.start, rowSpacing, hrep);
   const double anchor = std::max(options.anchor, 1.0);
   report.anchor = anchor;
-  // Yarns that clear d already are left as drawn (a bare --relax moves them only as far as it takes).
+  // Yarns that clear d already are left as drawn (a bare --relax moves them only as far as it
+  // takes).
   if (report.clearanceBefore >= yarnDiameter * (1.0 - options.clearanceMargin)) {
     report.paths = drawn;
     report.clearance = report.clearanceBefore;
@@ -543,7 +561,7 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
     report.seconds = elapsed();
     return report;
   }
-  
+
   VecX g0 = VecX::Zero(x.size());
   const double bend0 = energy.bending(x, g0);
   const double bendingWeight = kClearBending;
@@ -571,7 +589,8 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
     if (!finalStage) activation = std::max(activation, floor * 1.05);
     if (activation <= floor * 1.001) activation = floor * 1.05;
     floorNow = floor;
-    Objective f{energy, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, nullptr, nullptr, 0.0, {}, {}, kInf, {}, kInf};
+    Objective f{energy,  0.0, 0.0, 0.0, 0.0,  0.0, 1.0, nullptr,
+                nullptr, 0.0, {},  {},  kInf, {},  kInf};
     f.floor = floor, f.activation = activation, f.stiffness = stiffness, f.penalty = penalty;
     f.maxMove = 0.3 * floor, f.bending = bendingWeight, f.multipliers = &multipliers;
     if (anchor > 0.0) f.anchorAt = &anchorAt, f.anchorStiffness = anchorStiffness;
@@ -582,7 +601,8 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
       f.best.resize(0);
       f.bestEnergy = kInf;
       f.penalty = penalty;
-      const int budget = std::min(options.maxIterations - iterations, finalStage ? 3000 : options.stageIterations);
+      const int budget =
+          std::min(options.maxIterations - iterations, finalStage ? 3000 : options.stageIterations);
       // The clearing asks for a feasible state, not a deep minimum: LBFGS stops at the acceptance
       // gradient, and the rounds update the lengths' multipliers.
       iterations += minimize(f, x, budget, accept, gradientNorm);
@@ -591,11 +611,17 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
       const double worst = stretch.cwiseAbs().maxCoeff();
       if (worst > 0.25 * lastStretch) penalty = std::min(penalty * 4.0, 1e7);
       lastStretch = worst;
-      reportRelaxProgress({.method = "clear", .stage = report.stages + 1,
-                           .finalStage = finalStage, .radiusFraction = floor / d, .iterations = iterations,
-                           .maxIterations = options.maxIterations, .energy = f.bestEnergy,
-                           .gradientNorm = gradientNorm, .gradientTolerance = accept,
-                           .maxStretch = worst, .seconds = elapsed()});
+      reportRelaxProgress({.method = "clear",
+                           .stage = report.stages + 1,
+                           .finalStage = finalStage,
+                           .radiusFraction = floor / d,
+                           .iterations = iterations,
+                           .maxIterations = options.maxIterations,
+                           .energy = f.bestEnergy,
+                           .gradientNorm = gradientNorm,
+                           .gradientTolerance = accept,
+                           .maxStretch = worst,
+                           .seconds = elapsed()});
       if (!finalStage) break;
       if (worst < options.maxStretch && gradientNorm <= accept) break;
       if (iterations >= options.maxIterations) break;
@@ -628,7 +654,8 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
 
   // The result as Fabric will have it, measured again on its own curves.
   report.paths = bodyPaths(rep, x, scale, drawn);
-  const Repeat check = repeatOf(report.paths, loop.courseSpacing, 1e-6 * scale, rep.rows, rep.cells);
+  const Repeat check =
+      repeatOf(report.paths, loop.courseSpacing, 1e-6 * scale, rep.rows, rep.cells);
   const RepeatEnergy measured(check.start, scale, targets, d, options.samplesPerSpan);
   VecX y = measured.startVariables();
   y[y.size() - 1] = x[ci];
@@ -647,11 +674,13 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body, const std::vector<std
   report.accepted = report.converged ? RelaxAcceptance::Stationary : RelaxAcceptance::Feasible;
   if (!(clear && held && kept)) {
     std::ostringstream msg;
-    msg << "relax: the two-layer fabric of " << body.source << " was not cleared after " << iterations
-        << " iterations in " << report.stages << " stages: clearance " << report.clearance << " mm of d = "
-        << yarnDiameter << " mm, stretch " << report.maxStretch << " (at most 0.005)"
-        << (kept ? "" : ", and a crossing changed its front (" + std::to_string(crossingsBefore.size()) +
-                            " crossings before, " + std::to_string(crossingsAfter.size()) + " after)");
+    msg << "relax: the two-layer fabric of " << body.source << " was not cleared after "
+        << iterations << " iterations in " << report.stages << " stages: clearance "
+        << report.clearance << " mm of d = " << yarnDiameter << " mm, stretch " << report.maxStretch
+        << " (at most 0.005)"
+        << (kept ? ""
+                 : ", and a crossing changed its front (" + std::to_string(crossingsBefore.size()) +
+                       " crossings before, " + std::to_string(crossingsAfter.size()) + " after)");
     throw NumericalError(msg.str());
   }
   return report;
