@@ -8,8 +8,6 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -135,17 +133,9 @@ class FreeEnergy {
     double bending = 0.0, contact = 0.0, length = 0.0, selvedge = 0.0;
   };
 
-  // The crossing sides (as the periodic relaxation's): a leg sample of a knit (sigma +1) or purl
-  // (-1) and a sample of the head it is pulled through.
-  struct SidePair {
-    int leg = 0, head = 0;
-    double sigma = 1.0;
-  };
   std::vector<Yarn> yarns;
   std::vector<Sample> samples;
   std::vector<Tie> ties;
-  std::vector<SidePair> sides;
-  double sideRadius = 0.0, sideStiffness = 0.0;
   VecX targets;  // per cell
   double selfExclusion = 0.0;
   int threads = 1;
@@ -420,48 +410,8 @@ class FreeEnergy {
         g.segment<3>(bb + 3 * k) -= wb[idx(k)] * f;
       }
     }
-    t.selvedge += sideEnergy(&g);
     if (terms) *terms = t;
     return t.bending + t.contact + t.length + t.selvedge;
-  }
-
-  // The crossing sides at positions(): k c² max(0, c ρ/2 - σ Δz)², c = 1 - r²/ρ², over the
-  // leg/head pairs within ρ in xy (RepeatEnergy::side's term); its gradient added into g; with
-  // `hessian`, the Gauss-Newton blocks of its z part into it.
-  double sideEnergy(VecX* g, std::vector<Eigen::Triplet<double>>* hessian = nullptr) const {
-    if (sides.empty() || !(sideStiffness > 0.0)) return 0.0;
-    const double r2max = sideRadius * sideRadius;
-    double e = 0.0;
-    for (const SidePair& q : sides) {
-      const V3 d = P_[idx(q.leg)] - P_[idx(q.head)];
-      const double r2 = d.x() * d.x() + d.y() * d.y();
-      if (r2 >= r2max) continue;
-      const double c = 1.0 - r2 / r2max;
-      const double v = 0.5 * sideRadius * c - q.sigma * d.z();
-      if (v <= 0.0) continue;
-      e += sideStiffness * c * c * v * v;
-      const Sample& sa = samples[idx(q.leg)];
-      const Sample& sb = samples[idx(q.head)];
-      if (g) {
-        const double dc = sideStiffness * (2.0 * c * v * v + c * c * v * sideRadius);
-        const V3 n(-2.0 * d.x() / r2max * dc, -2.0 * d.y() / r2max * dc, -2.0 * sideStiffness * c * c * v * q.sigma);
-        for (int k = 0; k < 4; ++k) {
-          g->segment<3>(sa.base + 3 * k) += sa.b0[idx(k)] * n;
-          g->segment<3>(sb.base + 3 * k) -= sb.b0[idx(k)] * n;
-        }
-      }
-      if (hessian) {
-        const double hz = 2.0 * sideStiffness * c * c;
-        for (int k = 0; k < 4; ++k)
-          for (int l = 0; l < 4; ++l) {
-            hessian->emplace_back(sa.base + 3 * k + 2, sa.base + 3 * l + 2, hz * sa.b0[idx(k)] * sa.b0[idx(l)]);
-            hessian->emplace_back(sb.base + 3 * k + 2, sb.base + 3 * l + 2, hz * sb.b0[idx(k)] * sb.b0[idx(l)]);
-            hessian->emplace_back(sa.base + 3 * k + 2, sb.base + 3 * l + 2, -hz * sa.b0[idx(k)] * sb.b0[idx(l)]);
-            hessian->emplace_back(sb.base + 3 * l + 2, sa.base + 3 * k + 2, -hz * sa.b0[idx(k)] * sb.b0[idx(l)]);
-          }
-      }
-    }
-    return e;
   }
 
   // The per-sample part of E as a function of the sample's C'(u) = a and C''(u) = b: bending,
@@ -631,7 +581,6 @@ class FreeEnergy {
       const double r = d.norm(), gt = (r - tie.rest) / tie.rest;
       pairBlocks(d, (tie.multiplier + penalty * gt) / tie.rest, penalty / (tie.rest * tie.rest), ba, wa, bb, wb);
     }
-    (void)sideEnergy(nullptr, &out);
   }
 
   // The bending energy of the first `yarnCount` yarns.
@@ -656,8 +605,6 @@ class FreeEnergy {
       for (int k = 0; k < 4; ++k) out[idx(s.cell)].push_back({s.base + 3 * k, s.b1[idx(k)] * t});
     }
   }
-
-  [[nodiscard]] const std::vector<V3>& samplePositions() const { return P_; }
 
   [[nodiscard]] double sampledClearance(const VecX& x, double cutoff) {
     positions(x);
@@ -1094,44 +1041,6 @@ void chainArcs(FreeEnergy& energy) {
   }
 }
 
-// TRACE (debug, scratch): KNITSIM_FREE_TRACE=prefix writes prefix.hdr (samples, yarns) and
-// prefix.bin (every KNITSIM_FREE_TRACE_EVERY-th new best point: evaluations, energy, samples).
-struct Trace {
-  FILE* bin = nullptr;
-  long evaluations = 0, bests = 0, every = 1;
-  bool tried = false;
-  void record(const FreeEnergy& energy, double e) {
-    if (!tried) {
-      tried = true;
-      const char* prefix = std::getenv("KNITSIM_FREE_TRACE");
-      if (!prefix) return;
-      if (const char* ev = std::getenv("KNITSIM_FREE_TRACE_EVERY")) every = std::max(1L, std::atol(ev));
-      FILE* hdr = std::fopen((std::string(prefix) + ".hdr").c_str(), "w");
-      std::fprintf(hdr, "%zu %zu\n", energy.samples.size(), energy.yarns.size());
-      for (const auto& s : energy.samples)
-        std::fprintf(hdr, "%d %d %d %.9g %d %.9g %.9g\n", s.yarn, s.chain, s.cell, s.arc, s.junction, s.junctionArc, s.u);
-      for (const auto& y : energy.yarns)
-        std::fprintf(hdr, "%d %d %d %d %d %d %d %d %d\n", y.course, y.holding ? 1 : 0, y.turnFrom, y.closing ? 1 : 0,
-                     y.partner, y.first, y.count, y.cells, y.chain);
-      std::fprintf(hdr, "%.9g\n", energy.selfExclusion);
-      std::fclose(hdr);
-      bin = std::fopen((std::string(prefix) + ".bin").c_str(), "wb");
-    }
-    if (!bin) return;
-    static const long most = std::getenv("KNITSIM_FREE_TRACE_MAX") ? std::atol(std::getenv("KNITSIM_FREE_TRACE_MAX")) : 1L << 40;
-    if (bests / every >= most) return;
-    if (bests++ % every != 0) return;
-    const auto& P = energy.samplePositions();
-    std::fwrite(&evaluations, sizeof evaluations, 1, bin);
-    std::fwrite(&e, sizeof e, 1, bin);
-    std::vector<float> buf;
-    for (const V3& p : P) buf.push_back(static_cast<float>(p.x())), buf.push_back(static_cast<float>(p.y())), buf.push_back(static_cast<float>(p.z()));
-    std::fwrite(buf.data(), sizeof(float), buf.size(), bin);
-    std::fflush(bin);
-  }
-};
-Trace gTrace;
-
 // The objective for LBFGS++, with the step guard (a trial further than maxMove from the last
 // point that lowered the energy is refused) and the best point seen.
 struct Objective {
@@ -1148,9 +1057,7 @@ struct Objective {
       return kInf;
     }
     const double e = energy.evaluate(x, g);
-    ++gTrace.evaluations;
     if (!std::isfinite(e)) return kInf;
-    if (e < referenceEnergy && reference.size() == x.size()) gTrace.record(energy, e);
     if (e < referenceEnergy) reference = x, referenceEnergy = e;
     if (e < bestEnergy) best = x, bestEnergy = e;
     return e;
@@ -1324,7 +1231,7 @@ int newton(Objective& f, VecX& x, int iterations, double tolerance, double& damp
         const VecX trial = x + t * p;
         f.reference.resize(0);
         const double et = f(trial, gt);
-        if (std::isfinite(et) && et <= e + 1e-4 * t * slope) x = trial, e = et, g = gt, stepped = true, gTrace.record(energy, et);
+        if (std::isfinite(et) && et <= e + 1e-4 * t * slope) x = trial, e = et, g = gt, stepped = true;
       }
       if (!stepped) {
         // A kept factorisation (or its pairs) that failed: a fresh one at the same shift first.
@@ -1576,45 +1483,6 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
   // Chain arcs: a course's yarn and its turns are one yarn, its arc running on through them.
   chainArcs(energy);
   markJunctions(energy);
-  // The crossing sides, as the periodic relaxation's (RepeatEnergy::buildSidePairs): the legs of
-  // each knit or purl of course i + 1 (its cell without a tenth at each end) against the head of
-  // course i's loop in that wale (the top 0.2126 of a loop's height).
-  if (std::getenv("FF_SIDES")) {
-    energy.positions(x);
-    const auto& P = energy.samplePositions();
-    double height = kInf;
-    std::vector<std::vector<std::array<double, 2>>> extent(idx(st.courseYarns));
-    for (int yi = 0; yi < st.courseYarns; ++yi) {
-      const FreeEnergy::Yarn& y = energy.yarns[idx(yi)];
-      extent[idx(yi)].assign(idx(wales), {kInf, -kInf});
-      for (int i = y.first; i < y.first + y.count; ++i) {
-        auto& e = extent[idx(yi)][idx(energy.samples[idx(i)].cell - y.firstCell)];
-        e[0] = std::min(e[0], P[idx(i)].y()), e[1] = std::max(e[1], P[idx(i)].y());
-      }
-      for (int j = 0; j < wales; ++j) height = std::min(height, extent[idx(yi)][idx(j)][1] - extent[idx(yi)][idx(j)][0]);
-    }
-    for (int up = 0; up < st.courseYarns; ++up)
-      for (int down = 0; down < st.courseYarns; ++down) {
-        const FreeEnergy::Yarn& yu = energy.yarns[idx(up)];
-        const FreeEnergy::Yarn& yd = energy.yarns[idx(down)];
-        if (yu.course != yd.course + 1 || yu.slot != yd.slot) continue;
-        for (int j = 0; j < wales; ++j) {
-          const StitchType t = source[idx(up)]->cells[idx(j % cols)];
-          if (t != StitchType::Knit && t != StitchType::Purl) continue;
-          const double sigma = t == StitchType::Knit ? 1.0 : -1.0;
-          const double u0 = yu.knots[idx(kCellDataPoints * j + 3)], u1 = yu.knots[idx(kCellDataPoints * (j + 1) + 3)];
-          for (int a = yu.first; a < yu.first + yu.count; ++a) {
-            const FreeEnergy::Sample& sa = energy.samples[idx(a)];
-            const double f = (sa.u - u0) / (u1 - u0);
-            if (sa.cell != yu.firstCell + j || f <= 0.1 || f >= 0.9) continue;
-            for (int b = yd.first; b < yd.first + yd.count; ++b)
-              if (energy.samples[idx(b)].cell == yd.firstCell + j &&
-                  P[idx(b)].y() >= extent[idx(down)][idx(j)][1] - 0.2126 * height)
-                energy.sides.push_back({a, b, sigma});
-          }
-        }
-      }
-  }
   // The contact as the repeat's final stage has it. Its stiffness and the yarn tension (the
   // multipliers) are what hold the relaxed repeat in equilibrium: the least-squares fit of
   // bending + κ·contact + Σ λ_c ∇ℓ_c / L_c = 0 on the repeat (relaxPhysical does not return them,
@@ -1648,8 +1516,6 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
   energy.activation = d * (1.0 + options.activation);
   energy.penalty = 1e4;
   energy.speedStiffness = energy.penalty;
-  energy.sideRadius = energy.floor;
-  energy.sideStiffness = 4.0 * bendPerCell / (0.25 * d * d);
   std::vector<double> tension;  // per repeat cell, yarn by yarn: λ_c + μ g_c
   {
     const Eigen::Index nv = xr.size();
