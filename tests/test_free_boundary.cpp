@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -109,6 +110,50 @@ TEST(FreeBoundary, HessianMatchesFiniteDifferencesOfTheGradient) {
       const VectorXd hpv = hp * v;
       EXPECT_GE(v.dot(hpv), -1e-9 * hpv.norm()) << "direction " << trial;
     }
+  }
+}
+
+// Friction (FreeRelaxOptions::friction): it holds the contact pairs of the start, costs nothing
+// there, and its gradient and Hessian (off the start, jersey with its holding yarns) match finite
+// differences, the Hessian symmetric and, projected or not, positive semi-definite on its part.
+TEST(FreeBoundary, FrictionMatchesFiniteDifferences) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a repeat: the optimised build only";
+  const LoopParameters loop;
+  const StitchPattern pattern(builtinPattern("jersey"));
+  mechanics::FreeFabricEnergy plain(pattern, loop, loop.yarnDiameter, repeatOf("jersey"), 3, 4);
+  mechanics::FreeFabricEnergy energy(pattern, loop, loop.yarnDiameter, repeatOf("jersey"), 3, 4);
+  EXPECT_EQ(energy.frictionPairCount(), 0);
+  energy.setFriction(1.0);
+  EXPECT_GT(energy.frictionPairCount(), 50);
+  EXPECT_THROW(energy.setFriction(-1.0), InvalidInputError);
+  energy.setFriction(1.0);
+  VectorXd g0, g1;
+  const VectorXd x0 = energy.startVariables();
+  EXPECT_EQ(energy.evaluate(x0, g1), plain.evaluate(x0, g0));
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+  VectorXd x = x0;
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 5e-6 * jitter(rng);
+  VectorXd g, gp0;
+  const double e = energy.evaluate(x, g);
+  ASSERT_TRUE(std::isfinite(e));
+  EXPECT_GT(e, plain.evaluate(x, gp0)) << "the slip off the start costs";
+  const Eigen::SparseMatrix<double> h = energy.hessian(x), hf = h - plain.hessian(x);
+  for (int trial = 0; trial < 4; ++trial) {
+    VectorXd v(x.size());
+    for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = jitter(rng);
+    v.normalize();
+    VectorXd scratch, gp, gm;
+    const double hs = 1e-7;
+    const double numeric = (energy.evaluate(x + hs * v, scratch) - energy.evaluate(x - hs * v, scratch)) / (2.0 * hs);
+    EXPECT_NEAR(numeric, g.dot(v), 1e-4 * (1.0 + std::abs(g.dot(v)))) << "gradient, direction " << trial;
+    const double step = 1e-6;
+    ASSERT_TRUE(std::isfinite(energy.evaluate(x + step * v, gp)));
+    ASSERT_TRUE(std::isfinite(energy.evaluate(x - step * v, gm)));
+    const VectorXd hv = h * v;
+    EXPECT_LT(((gp - gm) / (2.0 * step) - hv).norm(), 1e-5 * (1.0 + hv.norm())) << "Hessian, direction " << trial;
+    const VectorXd hfv = hf * v;
+    EXPECT_GE(v.dot(hfv), -1e-9 * (1.0 + hfv.norm())) << "friction's block, direction " << trial;
   }
 }
 
@@ -406,29 +451,82 @@ TEST(FreeBoundary, HeldJerseyRelaxesToRestCurledAsJerseyIs) {
   EXPECT_LT(r.width, 1.5 * start.width) << state;
 }
 
-// A held 4 × 4 rib-1x1 (its holding yarns through knit and purl loops) starts clear and relaxes
-// to the stopping rule. Its shape is not checked: at rest it is no longer a rib (the courses
-// have come apart into a tangle, 2.0 mm wide at the start and 2.8 at rest, the bending energy
-// 15 % of the start's), which docs/validation.md ("Free edges") records; it does not stay flat.
-TEST(FreeBoundary, HeldRibRelaxesToTheStoppingRule) {
-  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a 4 x 4 fabric: the optimised build only";
+// How far a relaxed free fabric keeps its courses in rows, against its start: the largest shift
+// of a course's mean y (in course spacings), whether every loop's head (the highest of its cell's
+// data points) stays above the head below it in its wale, and the largest growth of a course's
+// depth (z extent of its data points, in d) over the courses below the top.
+struct Rows {
+  double shift = 0.0, deeper = 0.0;
+  bool ordered = true, headsOrdered = true;
+};
+Rows rowsOf(const FreeRelaxation& r, const FreeRelaxation& start) {
+  Rows out;
+  const int m = r.courses, n = r.wales;
+  const auto stats = [&](const FreeRelaxation& f, int i, double& meanY, double& depth, std::vector<double>& heads) {
+    double sum = 0.0, lo = 1e9, hi = -1e9;
+    int count = 0;
+    heads.assign(static_cast<size_t>(n), -1e9);
+    for (const CoursePath& p : f.paths[static_cast<size_t>(i)])
+      for (size_t k = 0; k < p.dataPoints.size(); ++k) {
+        const Vec3& q = p.dataPoints[k];
+        const double y = q.y() + i * f.courseSpacing;
+        sum += y, ++count, lo = std::min(lo, q.z()), hi = std::max(hi, q.z());
+        double& head = heads[k / static_cast<size_t>(kCellDataPoints)];
+        head = std::max(head, y);
+      }
+    meanY = sum / count, depth = hi - lo;
+  };
+  double lastY = -1e9;
+  std::vector<double> below;
+  for (int i = 0; i < m; ++i) {
+    double y = 0.0, y0 = 0.0, z = 0.0, z0 = 0.0;
+    std::vector<double> heads, heads0;
+    stats(r, i, y, z, heads);
+    stats(start, i, y0, z0, heads0);
+    out.shift = std::max(out.shift, std::abs(y - y0) / r.courseSpacing);
+    out.ordered = out.ordered && y > lastY;
+    if (i < m - 1) out.deeper = std::max(out.deeper, (z - z0) / r.yarnDiameter);
+    for (int j = 0; i > 0 && j < n; ++j) out.headsOrdered = out.headsOrdered && heads[static_cast<size_t>(j)] > below[static_cast<size_t>(j)];
+    lastY = y, below = heads;
+  }
+  return out;
+}
+
+// With friction (FreeRelaxOptions::friction, 1 by default) a held 4 × 4 rib-1x1 and garter relax
+// to rest with their courses in rows: every course's mean y within a quarter of a course spacing
+// of its start and in order, every head above the head below it, and the courses below the top
+// no deeper than at the start by more than 2 d (rib; garter, whose courses lie a layer apart in
+// z, 4 d). Frictionless (friction 0) neither does: their courses' mean y move by 0.9 to 1.1 C, a
+// quarter of rib's heads and 8 % of garter's drop below the head under them, rib's depth grows
+// by 4.8 d (docs/validation.md, "Free edges"). The top course's depth is not checked: rib's
+// heads fold over the bind-off yarn, the knit heads to the face and the purl heads to the back.
+TEST(FreeBoundary, HeldRibAndGarterKeepTheirCoursesInRows) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes 4 x 4 fabrics: the optimised build only";
   const LoopParameters loop;
-  const StitchPattern rib(builtinPattern("rib-1x1"));
-  FreeRelaxOptions options;
-  options.threads = 1;
-  options.throwOnFailure = false;
-  const FreeRelaxation r = relaxFree(rib, loop, loop.yarnDiameter, std::nullopt, 4, 4, options);
-  const std::string state =
-      "4 x 4 rib-1x1, " + std::to_string(r.iterations) + " iterations: RMS gradient " +
-      std::to_string(r.gradientRms) + " (tolerance " + std::to_string(r.gradientTolerance) +
-      "), stretch " + std::to_string(r.maxStretch) + ", clearance " + std::to_string(r.clearance) +
-      " mm, width " + std::to_string(r.width) + " mm, curl side " + std::to_string(r.curl.side) +
-      ", top " + std::to_string(r.curl.top) + ", bottom " + std::to_string(r.curl.bottom) + " mm";
-  EXPECT_TRUE(r.converged) << state;
-  EXPECT_LE(r.gradientRms, r.gradientTolerance) << state;
-  EXPECT_LT(r.maxStretch, options.maxStretch) << state;
-  EXPECT_GE(r.clearance, loop.yarnDiameter * (1.0 - options.clearanceTolerance)) << state;
-  EXPECT_EQ(r.paths.size(), 4u);
+  for (const auto& [name, depth] : {std::pair{"rib-1x1", 2.0}, std::pair{"garter", 4.0}}) {
+    const StitchPattern pattern(builtinPattern(name));
+    FreeRelaxOptions options;
+    options.threads = 1;  // the same energy (tested above); a second thread waits on a busy machine
+    options.throwOnFailure = false;
+    FreeRelaxOptions none = options;
+    none.maxIterations = 0;
+    const FreeRelaxation start = relaxFree(pattern, loop, loop.yarnDiameter, std::nullopt, 4, 4, none);
+    const FreeRelaxation r = relaxFree(pattern, loop, loop.yarnDiameter, std::nullopt, 4, 4, options);
+    const Rows rows = rowsOf(r, start);
+    const std::string state = std::string("4 x 4 ") + name + ", friction " + std::to_string(r.friction) + ", " +
+                              std::to_string(r.iterations) + " iterations (converged " +
+                              std::to_string(r.converged) + ", RMS gradient " + std::to_string(r.gradientRms) +
+                              ", clearance " + std::to_string(r.clearance) + " mm): course shift " +
+                              std::to_string(rows.shift) + " C, depth growth " + std::to_string(rows.deeper) +
+                              " d, width " + std::to_string(r.width) + " of " + std::to_string(start.width) + " mm";
+    EXPECT_TRUE(r.converged) << state;
+    EXPECT_GT(r.frictionPairs, 0) << state;
+    EXPECT_LT(rows.shift, 0.25) << state;
+    EXPECT_TRUE(rows.ordered) << state;
+    EXPECT_TRUE(rows.headsOrdered) << state;
+    EXPECT_LT(rows.deeper, depth) << state;
+    EXPECT_EQ(r.paths.size(), 4u) << state;
+  }
 }
 
 TEST(FreeBoundary, RefusesFabricsOutsideItsSizes) {

@@ -154,9 +154,13 @@ void checkExportsAndRenders(const Fabric& fabric) {
   double cLo = 1e9, cHi = -1e9;
   for (int i = 0; i < kCourses; ++i)
     for (const Vec3& p : fabric.courseDataPoints(i)) cLo = std::min(cLo, p.z()), cHi = std::max(cHi, p.z());
+  // The tube reaches a radius past the deepest data point, or less where the yarn runs along z
+  // there (a course's end drawn out towards the back ends in a cap that faces -z).
   const double d = fabric.freeRelaxation()->yarnDiameter;
-  EXPECT_NEAR(zLo, cLo - d / 2, 0.05 * d);
-  EXPECT_NEAR(zHi, cHi + d / 2, 0.05 * d);
+  EXPECT_GE(zLo, cLo - d / 2 - 0.05 * d);
+  EXPECT_LE(zLo, cLo + 0.05 * d);
+  EXPECT_LE(zHi, cHi + d / 2 + 0.05 * d);
+  EXPECT_GE(zHi, cHi - 0.05 * d);
 
   OffscreenRenderer renderer;
   for (const CameraPreset preset : {CameraPreset::Front, CameraPreset::Oblique}) {

@@ -130,12 +130,21 @@ class FreeEnergy {
     double multiplier = 0.0;
   };
   struct Terms {
-    double bending = 0.0, contact = 0.0, length = 0.0, selvedge = 0.0;
+    double bending = 0.0, contact = 0.0, length = 0.0, selvedge = 0.0, friction = 0.0;
   };
 
+  // Friction (FreeRelaxOptions::friction): a contact pair of the start, its separation d0 and
+  // normal n0 there and μ times its normal force there (lagged).
+  struct Stick {
+    int a = 0, b = 0;
+    V3 d0, n0;
+    double muN = 0.0;
+  };
   std::vector<Yarn> yarns;
   std::vector<Sample> samples;
   std::vector<Tie> ties;
+  std::vector<Stick> sticks;
+  double slipScale = 0.0;  // ε of the friction's regularisation, units of L
   VecX targets;  // per cell
   double selfExclusion = 0.0;
   int threads = 1;
@@ -410,8 +419,70 @@ class FreeEnergy {
         g.segment<3>(bb + 3 * k) -= wb[idx(k)] * f;
       }
     }
+    t.friction = friction(&g);
     if (terms) *terms = t;
-    return t.bending + t.contact + t.length + t.selvedge;
+    return t.bending + t.contact + t.length + t.selvedge + t.friction;
+  }
+
+  // Friction at positions(): every contact pair of the start pays μN (√(|t|² + ε²) - ε) for its
+  // slip t, the change of its separation across the start's normal: about μN |t| once it slips
+  // by more than ε (Coulomb's force μN against the slip), elastic below. Its gradient is added
+  // into g; with `hessian`, its (positive semi-definite) blocks into that.
+  double friction(VecX* g, std::vector<Eigen::Triplet<double>>* hessian = nullptr) const {
+    double e = 0.0;
+    const double eps2 = slipScale * slipScale;
+    for (const Stick& q : sticks) {
+      const V3 delta = P_[idx(q.a)] - P_[idx(q.b)] - q.d0;
+      const V3 t = delta - delta.dot(q.n0) * q.n0;
+      const double r = std::sqrt(t.squaredNorm() + eps2);
+      e += q.muN * (r - slipScale);
+      const Sample& sa = samples[idx(q.a)];
+      const Sample& sb = samples[idx(q.b)];
+      if (g) {
+        const V3 f = q.muN / r * t;  // t is across n0 already
+        for (int k = 0; k < 4; ++k) {
+          g->segment<3>(sa.base + 3 * k) += sa.b0[idx(k)] * f;
+          g->segment<3>(sb.base + 3 * k) -= sb.b0[idx(k)] * f;
+        }
+      }
+      if (hessian) {
+        // μN / r (P - t tᵀ / r²), P the projection across n0: positive semi-definite (|t| < r).
+        const Eigen::Matrix3d m =
+            q.muN / r * (Eigen::Matrix3d::Identity() - q.n0 * q.n0.transpose() - t * t.transpose() / (r * r));
+        for (int k = 0; k < 4; ++k)
+          for (int l = 0; l < 4; ++l)
+            for (int i = 0; i < 3; ++i)
+              for (int j = 0; j < 3; ++j) {
+                const double v = m(i, j);
+                if (v == 0.0) continue;
+                hessian->emplace_back(sa.base + 3 * k + i, sa.base + 3 * l + j, v * sa.b0[idx(k)] * sa.b0[idx(l)]);
+                hessian->emplace_back(sb.base + 3 * k + i, sb.base + 3 * l + j, v * sb.b0[idx(k)] * sb.b0[idx(l)]);
+                hessian->emplace_back(sa.base + 3 * k + i, sb.base + 3 * l + j, -v * sa.b0[idx(k)] * sb.b0[idx(l)]);
+                hessian->emplace_back(sb.base + 3 * l + j, sa.base + 3 * k + i, -v * sa.b0[idx(k)] * sb.b0[idx(l)]);
+              }
+      }
+    }
+    return e;
+  }
+
+  // The friction's pairs: every contact pair at x (within the activation), μ times its normal
+  // force there; ε = slip.
+  void stickContacts(const VecX& x, double mu, double slip) {
+    sticks.clear();
+    slipScale = slip;
+    if (!(mu > 0.0)) return;
+    positions(x);
+    std::array<std::vector<std::array<int, 2>>, 2> found;
+    pairs(activation, found);
+    const double width = activation - floor;
+    for (const auto& half : found)
+      for (const auto& q : half) {
+        const V3 d = P_[idx(q[0])] - P_[idx(q[1])];
+        const double r = d.norm(), s = (r - floor) / width;
+        if (!(s > 0.0) || s >= 1.0) continue;
+        const double dr = stiffness / width * (2.0 * (1.0 - s) * std::log(s) - (1.0 - s) * (1.0 - s) / s);
+        sticks.push_back({q[0], q[1], d, d / r, mu * std::abs(dr)});
+      }
   }
 
   // The per-sample part of E as a function of the sample's C'(u) = a and C''(u) = b: bending,
@@ -581,6 +652,7 @@ class FreeEnergy {
       const double r = d.norm(), gt = (r - tie.rest) / tie.rest;
       pairBlocks(d, (tie.multiplier + penalty * gt) / tie.rest, penalty / (tie.rest * tie.rest), ba, wa, bb, wb);
     }
+    (void)friction(nullptr, &out);
   }
 
   // The bending energy of the first `yarnCount` yarns.
@@ -1575,6 +1647,11 @@ int FreeFabricEnergy::holdingYarnCount() const noexcept {
 int FreeFabricEnergy::controlsPerYarn() const noexcept { return kCellDataPoints * state_->wales + 3; }
 double FreeFabricEnergy::bendingPerCell() const noexcept { return state_->bendPerCell; }
 void FreeFabricEnergy::setThreads(int threads) { state_->energy.threads = std::clamp(threads, 1, 2); }
+void FreeFabricEnergy::setFriction(double mu) {
+  if (!(mu >= 0.0) || !std::isfinite(mu)) throw InvalidInputError("the friction coefficient must be finite and >= 0");
+  state_->energy.stickContacts(state_->start, mu, 0.05 * state_->d);
+}
+int FreeFabricEnergy::frictionPairCount() const noexcept { return static_cast<int>(state_->energy.sticks.size()); }
 double FreeFabricEnergy::evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& g) {
   return state_->energy.evaluate(x, g);
 }
@@ -1624,6 +1701,7 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
   report.loopWidth = rep.repeatWidth / cols;
   report.yarnDiameter = yarnDiameter;
   report.stitchLength = L;
+  report.friction = options.friction;
 
   mechanics::FreeFabricEnergy fabric(pattern, loop, yarnDiameter, report.repeat, courses, wales,
                                      options.samplesPerSpan, options.clearanceMargin, options.activation,
@@ -1636,6 +1714,10 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
   VecX g = VecX::Zero(x.size());
   FreeEnergy::Terms terms;
   energy.speedStiffness = options.speedStiffness;
+  if (options.friction != 0.0) {  // a negative or NaN one throws
+    fabric.setFriction(options.friction);
+    report.frictionPairs = static_cast<int>(energy.sticks.size());
+  }
   const double accept = options.gradientTolerance * (1.0 + bendPerCell);
   report.gradientTolerance = accept;
   report.variables = energy.variables;
@@ -1704,6 +1786,7 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
   report.contactEnergy = terms.contact;
   report.lengthEnergy = terms.length;
   report.selvedgeEnergy = terms.selvedge;
+  report.frictionEnergy = terms.friction;
   report.clearance = energy.clearance(x, 2.0 * d) * L;
   report.converged = gradientRms <= accept && report.maxStretch < options.maxStretch &&
                      report.clearance >= need * L;
@@ -1792,6 +1875,9 @@ nlohmann::json freeRelaxationToJson(const FreeRelaxation& r) {
       {"contact_energy", r.contactEnergy},
       {"length_energy", r.lengthEnergy},
       {"selvedge_energy", r.selvedgeEnergy},
+      {"friction", r.friction},
+      {"friction_energy", r.frictionEnergy},
+      {"friction_pairs", r.frictionPairs},
       {"gradient_rms", r.gradientRms},
       {"gradient_rms_before", r.gradientRmsBefore},
       {"gradient_tolerance", r.gradientTolerance},

@@ -18,6 +18,11 @@
 //     + Σ λ_s g_s + μ/2 g_s²                         ropes, g_s = (|S_i - S_{i+1}| - s_i) / s_i
 //     + Σ k/2 |S_i - T_i|²                          welds (held edges: a turn's end on a course's)
 //     + μ/2 Σ w ((|C'(u)| - |C'_0(u)|) / |C'_0(u)|)²   the yarn's speed along its parameter
+//     + Σ_p μ_f N_p (√(|t_p|² + ε²) - ε)            friction (FreeRelaxOptions::friction, μ_f):
+//                                                   every contact pair p of the tiled start, N_p
+//                                                   its normal force there (lagged), t_p its slip
+//                                                   since (the change of its separation across
+//                                                   its normal there), ε = 0.05 d
 // The selvedge: knitted flat, the yarn of course i turns at the end where course i finished into
 // course i + 1 (course 0 ends on the right, course 1 on the left, ...). Without the held edges
 // below (FreeRelaxOptions::holding false) that turn is modelled as an inextensible rope between the two course ends at that side (rest length their distance in
@@ -106,17 +111,26 @@
 // 3 wales mod 4, rib-2x2, seed), relaxFree throws NumericalError at the start rather than start
 // there (the contact floor would fall with it).
 //
-// Status (jersey, held, closed ends): a 4 × 4, an 8 × 8 and a 16 × 16 converge (14 230,
-// 12 739 and 17 455 iterations, 14 000, 12 000 and 16 000 of them LBFGS; 3.4, 12 and 88 s wall,
-// 2.2, 8.0 and 59 s of CPU, at load 6 on the 2-core machine) rolled up, the side edges to the
-// back and the bottom to the face, the top's mean z about level with the centre (the 16 × 16
-// rolled by its sides towards a tube); the 2 minutes asked for a 16 × 16 are met. Rib-1x1 and
-// garter do not hold together: a held 4 × 4 rib-1x1 meets the stopping rule (22 792 iterations,
-// 3.8 s of CPU) as a tangle 2.8 mm wide from 2.0, its bending energy 15 % of the start's; an 8 × 8
-// stops 3.7 % inside d (19 331 iterations) tangled, 5.0 mm wide from 3.4; a 4 × 4 garter converges
-// (17 168 iterations, 8.5 s) tangled, 5.0 mm wide from 3.1, and an 8 × 8 stops 2.4 % inside d,
-// curled (its side wales 0.63 mm in front of the centre). So neither stays flat, as rib and
-// garter should (see docs/validation.md, "Free edges").
+// Friction. Frictionless (friction 0) no free fabric keeps its loops: no yarn passes through
+// another (a check of every close pair of segments between successive accepted steps found no
+// crossing in the first 3 000 steps of a 4 × 4 rib-1x1), the edge loops keep enclosing the
+// holding yarns while it comes apart, and the interior, with the edge loops and holding yarns
+// held at the start, stays at rest; but the edge loops, which lack the neighbours that hold an
+// interior loop's shape, open (the bottom course's first, into rings), and each loop that opens
+// takes the support of the next, so that the loss of shape runs in from the edges until a 4 × 4
+// or 8 × 8 jersey, rib-1x1 or garter is a tangle (docs/validation.md, "Free edges"). Nothing in
+// the frictionless energy forbids it. With friction each contact of the start resists slip by
+// up to about μ_f N_p (Coulomb's law with the normal force of the start, elastic within ε): at
+// μ_f = 1, the default, rib-1x1 and garter stay flat in rows and jersey rolls, the side edges to
+// the back and the top and bottom to the face; at 0.25 and 0.5 an 8 × 8 rib-1x1 still loses its
+// shape. A pair that comes apart keeps its friction (N_p is the start's), and its slip is from
+// the start, not from where it last stuck: a static friction against the as-knitted state.
+//
+// Status (held, closed ends, friction 1): jersey, rib-1x1 and garter 4 × 4 and 8 × 8 relax to
+// rest (an 8 × 8 rib-1x1 stops 2.2 % inside d), their courses in rows, and a 16 × 16 jersey in
+// 39.5 s (10 550 iterations; 88 s frictionless), rolled a turn at each edge; the bottom course's
+// corner loops are drawn out along the cast-on yarn, and rib's top heads fold over the bind-off
+// yarn. Rib-1x1 with 3 wales mod 4, rib-2x2 and seed are refused at the start (see above).
 
 // The curl, measured on the relaxed data points (mm), with z_col(j) the mean z of wale j's
 // points over all courses and z_row(i) the mean z of course i's points, and z_mid the mean of the
@@ -174,6 +188,10 @@ struct FreeRelaxOptions {
   int newtonMemory = 40;
   //! False: a run that does not converge returns its state (converged false) instead of throwing.
   bool throwOnFailure = true;
+  //! Friction coefficient μ of the contacts (0: frictionless). Each contact pair of the tiled
+  //! start resists its slip from there (across its normal at the start) with about μ times its
+  //! normal force at the start (lagged), elastic within 0.05 d: see the header comment.
+  double friction = 1.0;
 };
 
 //! How the edges of a relaxed free fabric lie (mm; see the header comment).
@@ -198,6 +216,9 @@ struct FreeRelaxation {
   double courseSpacing = 0.0;  //!< C of the tiled start (the repeat's), mm
   double loopWidth = 0.0;      //!< W of the tiled start, mm
   double bendingEnergy = 0.0, contactEnergy = 0.0, lengthEnergy = 0.0, selvedgeEnergy = 0.0;
+  double friction = 0.0;        //!< FreeRelaxOptions::friction, μ
+  double frictionEnergy = 0.0;  //!< the friction term's (EI/L)
+  int frictionPairs = 0;        //!< contact pairs of the start that it holds
   double gradientRms = 0.0;        //!< RMS gradient per variable at the end (normalised)
   double gradientRmsBefore = 0.0;  //!< of the tiled start
   double gradientTolerance = 0.0;  //!< the RMS gradient a converged state is below
@@ -253,6 +274,9 @@ class FreeFabricEnergy {
   [[nodiscard]] double bendingPerCell() const noexcept;
   //! Worker threads of evaluate (1 or 2): the result does not depend on them.
   void setThreads(int threads);
+  //! Friction μ (FreeRelaxOptions::friction) on the contact pairs of the start; 0: none.
+  void setFriction(double mu);
+  [[nodiscard]] int frictionPairCount() const noexcept;
   //! E and its gradient into g (resized); +infinity when a contact pair is at or inside the floor.
   double evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& g);
   //! The Hessian of E at x (sparse, symmetric). projected: every term's block with its negative
