@@ -125,6 +125,9 @@
 // the back and the top and bottom to the face; at 0.25 and 0.5 an 8 × 8 rib-1x1 still loses its
 // shape. A pair that comes apart keeps its friction (N_p is the start's), and its slip is from
 // the start, not from where it last stuck: a static friction against the as-knitted state.
+// Not converged in the sampling: N_p is the contact fitted on the repeat, whose stiffness depends
+// on samplesPerSpan (1.54 at 4, 0.0034 at 8 on a 4 × 4 rib-1x1), and at 8 samples a span friction
+// 1, 2 or 22 does not keep a 4 × 4 rib-1x1's courses in rows (docs/validation.md, "Free edges").
 //
 // Status (held, closed ends, friction 1): jersey, rib-1x1 and garter 4 × 4 and 8 × 8 relax to
 // rest (an 8 × 8 rib-1x1 stops 2.2 % inside d), their courses in rows, and a 16 × 16 jersey in
