@@ -416,8 +416,9 @@ TEST(FreeBoundary, HeldJerseyStartsToCurlAsJerseyDoes) {
 // The rest shape of a small held jersey (LBFGS, then Newton): a 4 × 4 converges (the stopping
 // rule met, so relaxFree does not throw), its side wales behind the centre with their profile
 // bent to the back, its bottom course in front with its profile bent to the face. Its top course
-// is not checked: at rest its mean z was behind the centre in every run (−0.005 to −0.16 mm), its
-// profile bent to the face or slightly back as the solver's path went. It holds together: its
+// is not checked: frictionless, at rest its mean z was behind the centre in every run (−0.005 to
+// −0.16 mm), its profile bent to the face or slightly back as the solver's path went (with the
+// default friction it is in front, +0.12 mm, on the one path measured). It holds together: its
 // bending energy stays above a fifth of the start's and its width within half as much again
 // (with the holding yarns' far ends tied by ropes, which let the edge loops slide off them, it
 // came apart: the bending energy fell to 3 % of the start's, 2.3 times as wide).
