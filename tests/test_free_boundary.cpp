@@ -530,6 +530,35 @@ TEST(FreeBoundary, HeldRibAndGarterKeepTheirCoursesInRows) {
   }
 }
 
+// The friction's normal forces are fitted on the repeat, so the repeat is relaxed at the free
+// fabric's sampling: asked for 8 samples a span (the repeat's options left at 4), a held 4 x 4
+// rib-1x1 keeps its courses in rows as at 4. Its repeat relaxed at 4 and the fabric held at 8,
+// the courses drifted by 1.03 C and a quarter of the heads fell below the head under them.
+TEST(FreeBoundary, FrictionHoldsAtTheFinerSampling) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxes a 4 x 4 fabric: the optimised build only";
+  const LoopParameters loop;
+  const StitchPattern pattern(builtinPattern("rib-1x1"));
+  FreeRelaxOptions options;
+  options.threads = 1;
+  options.throwOnFailure = false;
+  options.samplesPerSpan = 8;
+  FreeRelaxOptions none = options;
+  none.maxIterations = 0;
+  const FreeRelaxation start = relaxFree(pattern, loop, loop.yarnDiameter, std::nullopt, 4, 4, none);
+  const FreeRelaxation r = relaxFree(pattern, loop, loop.yarnDiameter, std::nullopt, 4, 4, options);
+  const Rows rows = rowsOf(r, start);
+  const std::string state = "4 x 4 rib-1x1 at 8 samples a span, " + std::to_string(r.iterations) +
+                            " iterations (converged " + std::to_string(r.converged) + ", clearance " +
+                            std::to_string(r.clearance) + " mm): course shift " + std::to_string(rows.shift) +
+                            " C, depth growth " + std::to_string(rows.deeper) + " d";
+  EXPECT_EQ(r.repeat.samplesPerSpan, 8) << state;
+  EXPECT_TRUE(r.converged) << state;
+  EXPECT_LT(rows.shift, 0.25) << state;
+  EXPECT_TRUE(rows.ordered) << state;
+  EXPECT_TRUE(rows.headsOrdered) << state;
+  EXPECT_LT(rows.deeper, 2.0) << state;
+}
+
 TEST(FreeBoundary, RefusesFabricsOutsideItsSizes) {
   const LoopParameters loop;
   const StitchPattern jersey(builtinPattern("jersey"));

@@ -1676,7 +1676,15 @@ double FreeFabricEnergy::clearance(const Eigen::VectorXd& x) { return state_->en
 
 FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loop, double yarnDiameter,
                          std::optional<double> stitchLength, int courses, int wales,
-                         const FreeRelaxOptions& options) {
+                         const FreeRelaxOptions& given) {
+  // One sampling for the repeat and the free fabric: the start's contact stiffness and tension,
+  // and so the friction's normal forces, are fitted on the repeat with the free energy's samples,
+  // and a repeat relaxed at another sampling is no equilibrium of it (a 4 x 4 rib-1x1 relaxed at
+  // 4 samples a span and held at 8 fitted a contact stiffness of 0.0034 against 1.54, and
+  // friction 1 let its courses drift by a course spacing; both at 8 it keeps them in rows).
+  FreeRelaxOptions options = given;
+  options.samplesPerSpan = std::max(given.samplesPerSpan, given.repeat.samplesPerSpan);
+  options.repeat.samplesPerSpan = options.samplesPerSpan;
   const auto t0 = std::chrono::steady_clock::now();
   const auto elapsed = [t0] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -1846,6 +1854,18 @@ FreeRelaxation relaxFree(const StitchPattern& pattern, const LoopParameters& loo
   const double width = extent(x, 0), height = extent(x, 1);
   const double startWidth = extent(st.start, 0), startHeight = extent(st.start, 1);
   report.width = width, report.height = height;
+  // Stationary with the lengths held but the yarns closer than the tolerance between the samples
+  // (an 8 x 8 rib-1x1 stops 2.2 % inside d at 4 samples a span): once more at 8, which resolves
+  // the curves between them (the same rib converges there, clearance 0.1625 mm).
+  if (!report.converged && options.samplesPerSpan < 8 && gradientRms <= accept &&
+      report.maxStretch < options.maxStretch) {
+    FreeRelaxOptions finer = options;
+    finer.samplesPerSpan = finer.repeat.samplesPerSpan = 8;
+    const double before = elapsed();
+    FreeRelaxation again = relaxFree(pattern, loop, yarnDiameter, stitchLength, courses, wales, finer);
+    again.seconds += before;
+    return again;
+  }
   if (!report.converged && options.throwOnFailure) {
     std::ostringstream msg;
     msg << "the free-edge relaxation of " << courses << " × " << wales << " did not converge after "

@@ -125,13 +125,14 @@
 // the back and the top and bottom to the face; at 0.25 and 0.5 an 8 × 8 rib-1x1 still loses its
 // shape. A pair that comes apart keeps its friction (N_p is the start's), and its slip is from
 // the start, not from where it last stuck: a static friction against the as-knitted state.
-// Not converged in the sampling: N_p is the contact fitted on the repeat, whose stiffness depends
-// on samplesPerSpan (1.54 at 4, 0.0034 at 8 on a 4 × 4 rib-1x1), and at 8 samples a span friction
-// 1, 2 or 22 does not keep a 4 × 4 rib-1x1's courses in rows (docs/validation.md, "Free edges").
+// N_p comes from the contact and tension fitted on the repeat, which is therefore relaxed at the
+// free energy's sampling: relaxed at 4 samples a span and held at 8, the fit was no equilibrium
+// (stiffness 0.0034 against 1.54) and friction 1 let a 4 × 4 rib-1x1 come apart; at one sampling
+// it holds at 4 and at 8 alike (docs/validation.md, "Free edges").
 //
 // Status (held, closed ends, friction 1): jersey, rib-1x1 and garter 4 × 4 and 8 × 8 relax to
-// rest (an 8 × 8 rib-1x1 stops 2.2 % inside d), their courses in rows, and a 16 × 16 jersey in
-// 39.5 s (10 550 iterations; 88 s frictionless), rolled a turn at each edge; the bottom course's
+// rest (an 8 × 8 rib-1x1 at 4 samples a span stops 2.2 % inside d and is run again at 8, where it
+// converges), their courses in rows, and a 16 × 16 jersey in 39.5 s (10 550 iterations; 88 s frictionless), rolled a turn at each edge; the bottom course's
 // corner loops are drawn out along the cast-on yarn, and rib's top heads fold over the bind-off
 // yarn. Rib-1x1 with 3 wales mod 4, rib-2x2 and seed are refused at the start (see above).
 
@@ -159,8 +160,12 @@
 namespace knitsim {
 
 struct FreeRelaxOptions {
-  PhysicalRelaxOptions repeat;    //!< for the periodic relaxation of the repeat (the start)
-  int samplesPerSpan = 4;         //!< Gauss-Legendre points per knot span
+  //! For the periodic relaxation of the repeat (the start); its samplesPerSpan is replaced by the
+  //! free fabric's (the larger of the two), since the start's forces are fitted on it.
+  PhysicalRelaxOptions repeat;
+  //! Gauss-Legendre points per knot span. A run at fewer than 8 that is stationary with the
+  //! lengths held but short of the clearance tolerance is run once more at 8.
+  int samplesPerSpan = 4;
   double clearanceMargin = 1e-3;  //!< the contact floor: d·(1 - margin / 2) at the samples
   //! Converged: the clearance refined on the curves at least d·(1 - this). The contact acts on
   //! the samples (4 Gauss points a span, up to a third of a span apart), between which two
