@@ -18,6 +18,7 @@
 #include "knitsim/geometry/loop_length.hpp"
 #include "knitsim/mechanics/relax_progress.hpp"
 #include "knitsim/stitch/chart.hpp"
+#include "projected_crossing.hpp"
 
 namespace knitsim {
 
@@ -792,18 +793,9 @@ std::vector<RepeatEnergy::Crossing> RepeatEnergy::crossings(const VecX& x) const
                   std::max(a0.y(), a1.y()) < std::min(b0.y(), b1.y()) ||
                   std::max(b0.y(), b1.y()) < std::min(a0.y(), a1.y()))
                 continue;
-              const Eigen::Vector2d r = (a1 - a0).head<2>(), s = (b1 - b0).head<2>();
-              const double den = r.x() * s.y() - r.y() * s.x();
-              if (std::abs(den) < 1e-300) continue;
-              const Eigen::Vector2d q = (b0 - a0).head<2>();
-              const double t = (q.x() * s.y() - q.y() * s.x()) / den;
-              const double w = (q.x() * r.y() - q.y() * r.x()) / den;
-              if (!(t > 0.0 && t < 1.0 && w > 0.0 && w < 1.0)) continue;
-              const double za = a0.z() + t * (a1.z() - a0.z());
-              const double zb = b0.z() + w * (b1.z() - b0.z());
-              const int front = za > zb ? 1 : -1;
-              const int hand = den > 0.0 ? 1 : -1;
-              found.push_back({static_cast<int>(a), static_cast<int>(b), sx, sy, i + t, j + w, front, front * hand});
+              const auto c = projectedCrossing(a0, a1, b0, b1);
+              if (!c) continue;
+              found.push_back({static_cast<int>(a), static_cast<int>(b), sx, sy, i + c->t, j + c->w, c->front, c->hand});
             }
           }
         }

@@ -14,6 +14,7 @@
 #include "knitsim/geometry/interpolation.hpp"
 #include "knitsim/geometry/loop_length.hpp"
 #include "knitsim/mechanics/relax_progress.hpp"
+#include "projected_crossing.hpp"
 
 namespace knitsim {
 
@@ -369,18 +370,9 @@ std::vector<RepeatEnergy::Crossing> crossingsOf(const std::vector<std::vector<Co
             if (std::find(seen.begin(), seen.end(), tag) != seen.end()) continue;
             seen.push_back(tag);
             const Vec3 b0 = shifted(b, j, sx, sy, 0), b1 = shifted(b, j, sx, sy, 1);
-            const Eigen::Vector2d r = (a1 - a0).head<2>(), q2 = (b1 - b0).head<2>();
-            const double den = r.x() * q2.y() - r.y() * q2.x();
-            if (std::abs(den) < 1e-300) continue;
-            const Eigen::Vector2d w0 = (b0 - a0).head<2>();
-            const double t = (w0.x() * q2.y() - w0.y() * q2.x()) / den;
-            const double w = (w0.x() * r.y() - w0.y() * r.x()) / den;
-            if (!(t > 0.0 && t < 1.0 && w > 0.0 && w < 1.0)) continue;
-            const double za = a0.z() + t * (a1.z() - a0.z());
-            const double zb = b0.z() + w * (b1.z() - b0.z());
-            const int front = za > zb ? 1 : -1;
-            const int hand = den > 0.0 ? 1 : -1;
-            found.push_back({a, b, sx, sy, i + t, j + w, front, front * hand});
+            const auto c = mechanics::projectedCrossing(a0, a1, b0, b1);
+            if (!c) continue;
+            found.push_back({a, b, sx, sy, i + c->t, j + c->w, c->front, c->hand});
           }
         }
     }
