@@ -1,7 +1,5 @@
 #include "knitsim/mechanics/physical.hpp"
 
-#include <LBFGS.h>
-
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -19,6 +17,7 @@
 #include "knitsim/mechanics/relax_progress.hpp"
 #include "knitsim/stitch/chart.hpp"
 #include "projected_crossing.hpp"
+#include "repeat_solver.hpp"
 
 namespace knitsim {
 
@@ -831,129 +830,6 @@ namespace {
 
 using mechanics::RepeatEnergy;
 
-// The total energy for LBFGS++, with the step guard: a trial point that moves any variable
-// further than `maxMove` from the last point that lowered the energy is refused (+infinity), so
-// that no line search jumps a yarn across another between two evaluations.
-struct Objective {
-  const RepeatEnergy& energy;
-  double floor, activation, stiffness, penalty, maxMove;
-  const VecX& multipliers;
-  VecX reference;
-  double referenceEnergy = kInf;
-  VecX best;
-  double bestEnergy = kInf;
-  long evaluations = 0;
-  double sideStiffness = 0.0;  // the crossing-side term, acting within the floor in xy
-  const VecX* anchorAt = nullptr;  // the anchor's reference (a bare relax on tucks and misses)
-  double anchorStiffness = 0.0;
-
-  double operator()(const VecX& x, VecX& g) {
-    ++evaluations;
-    g.setZero(x.size());
-    if (reference.size() == x.size() && (x - reference).cwiseAbs().maxCoeff() > maxMove) return kInf;
-    double e = energy.contact(x, g, floor, activation, stiffness);
-    if (!std::isfinite(e)) {
-      g.setZero();
-      return kInf;
-    }
-    e += energy.bending(x, g);
-    e += energy.length(x, g, multipliers, penalty);
-    e += energy.side(x, g, floor, sideStiffness);
-    if (anchorAt) e += energy.anchor(x, g, *anchorAt, anchorStiffness);
-    if (e < referenceEnergy) reference = x, referenceEnergy = e;
-    if (e < bestEnergy) best = x, bestEnergy = e;
-    return e;
-  }
-};
-
-struct StageResult {
-  int iterations = 0;
-  double gradientNorm = kInf;
-};
-
-// Steepest descent, each step moving no variable further than half the step guard and halved
-// until the energy falls. Returns the steps taken.
-int descend(Objective& f, VecX& x, int steps) {
-  VecX g;
-  f.reference.resize(0);
-  double e = f(x, g);
-  int taken = 0;
-  for (int k = 0; k < steps && std::isfinite(e); ++k) {
-    const double gmax = g.cwiseAbs().maxCoeff();
-    if (!(gmax > 0.0) || !std::isfinite(gmax)) break;
-    double t = 0.5 * f.maxMove / gmax;
-    bool lowered = false;
-    VecX gt;
-    for (int h = 0; h < 40 && !lowered; ++h, t *= 0.5) {
-      const VecX trial = x - t * g;
-      f.reference = x;
-      f.referenceEnergy = e;
-      const double et = f(trial, gt);
-      if (et < e) {
-        x = trial;
-        e = et;
-        g = gt;
-        lowered = true;
-      }
-    }
-    if (!lowered) break;
-    ++taken;
-  }
-  f.reference.resize(0);
-  return taken;
-}
-
-StageResult minimize(Objective& f, VecX& x, int maxIterations, double tolerance) {
-  LBFGSpp::LBFGSParam<double> param;
-  param.m = 20;
-  param.epsilon = tolerance;
-  param.epsilon_rel = 0.0;
-  param.past = 0;
-  param.delta = 1e-13;
-  param.max_iterations = maxIterations;
-  param.max_linesearch = 60;
-  param.linesearch = LBFGSpp::LBFGS_LINESEARCH_BACKTRACKING_ARMIJO;
-  StageResult result;
-  // A refused step or a failed line search restarts LBFGS from the best point: its memory of
-  // curvature is lost, the point kept.
-  for (int restart = 0; restart < 20 && result.iterations < maxIterations; ++restart) {
-    LBFGSpp::LBFGSSolver<double, LBFGSpp::LineSearchBacktracking> solver(param);
-    const VecX start = x;  // LBFGS++ leaves its last trial in x when it throws
-    f.reference = x;
-    f.referenceEnergy = kInf;
-    double fx = 0.0;
-    bool failed = false;
-    try {
-      result.iterations += solver.minimize(f, x, fx);
-    } catch (const std::exception&) {
-      failed = true;
-      result.iterations += 1;
-    }
-    x = f.best.size() == x.size() ? f.best : start;
-    VecX g;
-    f.reference.resize(0);
-    (void)f(x, g);
-    result.gradientNorm = g.norm();
-    if (!std::isfinite(result.gradientNorm)) {
-      // A pair an underflow away from the floor: stay at the start of this run.
-      x = start;
-      (void)f(x, g);
-      result.gradientNorm = g.norm();
-      break;
-    }
-    if (!failed || result.gradientNorm <= tolerance) break;
-    // A line search that fails at once (a start with a near-cusp, whose gradient is orders of
-    // magnitude above the rest) gets guarded steepest-descent steps before LBFGS is restarted.
-    result.iterations += descend(f, x, 20);
-  }
-  return result;
-}
-
-}  // namespace
-
-
-namespace {
-
 // One relaxation at options.samplesPerSpan. samplingGap: the largest shortfall of the refined
 // clearance (on the curves) behind the sampled one at the end of a final stage, in units of d.
 PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParameters& loop,
@@ -1126,7 +1002,9 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
       if (activation <= floor * 1.001) activation = floor * 1.05;
     }
     floorNow = floor;
-    Objective f{energy, floor, activation, stiffness, penalty, 0.3 * floor, multipliers, {}, kInf, {}, kInf, 0};
+    mechanics::RepeatObjective f(energy);
+    f.floor = floor, f.activation = activation, f.stiffness = stiffness, f.penalty = penalty;
+    f.maxMove = 0.3 * floor, f.multipliers = &multipliers;
     f.sideStiffness = sideStiffness;
     if (anchorNow > 0.0) f.anchorAt = &anchorAt, f.anchorStiffness = anchorNow;
     // The anchor continuation's last stage, without the anchor, may slide on along a soft mode
@@ -1142,7 +1020,8 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
       // stop at the acceptance gradient (half of it), not 100 times below.
       const bool quick = options.quickContinuation && !finalStage;
       const bool leading = releasing && anchorNow > 0.0 && finalStage;
-      const StageResult r = minimize(f, x, budget, quick ? accept : leading ? 0.5 * accept : tolerance);
+      const mechanics::StageResult r =
+          mechanics::minimize(f, x, budget, quick ? accept : leading ? 0.5 * accept : tolerance, 20);
       iterations += r.iterations;
       gradientNorm = r.gradientNorm;
       stretch = energy.stretch(x);

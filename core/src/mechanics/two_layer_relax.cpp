@@ -1,7 +1,5 @@
 #include "knitsim/mechanics/two_layer_relax.hpp"
 
-#include <LBFGS.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,6 +13,7 @@
 #include "knitsim/geometry/loop_length.hpp"
 #include "knitsim/mechanics/relax_progress.hpp"
 #include "projected_crossing.hpp"
+#include "repeat_solver.hpp"
 
 namespace knitsim {
 
@@ -382,86 +381,6 @@ std::vector<RepeatEnergy::Crossing> crossingsOf(const std::vector<std::vector<Co
   return found;
 }
 
-// The energy for LBFGS++ with the step guard of the physical relaxation (a trial moving a
-// variable further than maxMove from the last point that lowered the energy is refused) and
-// the held variables' gradient zeroed (the period, for the clearing; the tube's span across).
-struct Objective {
-  const RepeatEnergy& energy;
-  double floor = 0.0, activation = 0.0, stiffness = 0.0, penalty = 0.0, maxMove = 0.0;
-  double bending = 1.0;
-  const VecX* multipliers = nullptr;
-  const VecX* anchorAt = nullptr;
-  double anchorStiffness = 0.0;
-  std::vector<Eigen::Index> held;
-  VecX reference;
-  double referenceEnergy = kInf;
-  VecX best;
-  double bestEnergy = kInf;
-
-  double operator()(const VecX& x, VecX& g) {
-    g.setZero(x.size());
-    if (reference.size() == x.size() && (x - reference).cwiseAbs().maxCoeff() > maxMove)
-      return kInf;
-    double e = energy.contact(x, g, floor, activation, stiffness);
-    if (!std::isfinite(e)) {
-      g.setZero();
-      return kInf;
-    }
-    VecX gb = VecX::Zero(x.size());
-    e += bending * energy.bending(x, gb);
-    g += bending * gb;
-    e += energy.length(x, g, *multipliers, penalty);
-    if (anchorAt) e += energy.anchor(x, g, *anchorAt, anchorStiffness);
-    for (const Eigen::Index i : held) g[i] = 0.0;
-    if (e < referenceEnergy) reference = x, referenceEnergy = e;
-    if (e < bestEnergy) best = x, bestEnergy = e;
-    return e;
-  }
-};
-
-// LBFGS from x, restarted from the best point after a refused step or a failed line search (as
-// the physical relaxation's solver does). Returns the iterations; x is the best point.
-int minimize(Objective& f, VecX& x, int maxIterations, double tolerance, double& gradientNorm) {
-  LBFGSpp::LBFGSParam<double> param;
-  param.m = 20;
-  param.epsilon = tolerance;
-  param.epsilon_rel = 0.0;
-  param.past = 0;
-  param.delta = 1e-13;
-  param.max_iterations = maxIterations;
-  param.max_linesearch = 60;
-  param.linesearch = LBFGSpp::LBFGS_LINESEARCH_BACKTRACKING_ARMIJO;
-  int iterations = 0;
-  gradientNorm = kInf;
-  for (int restart = 0; restart < 20 && iterations < maxIterations; ++restart) {
-    LBFGSpp::LBFGSSolver<double, LBFGSpp::LineSearchBacktracking> solver(param);
-    const VecX start = x;
-    f.reference = x;
-    f.referenceEnergy = kInf;
-    double fx = 0.0;
-    bool failed = false;
-    try {
-      iterations += solver.minimize(f, x, fx);
-    } catch (const std::exception&) {
-      failed = true;
-      iterations += 1;
-    }
-    x = f.best.size() == x.size() ? f.best : start;
-    VecX g;
-    f.reference.resize(0);
-    (void)f(x, g);
-    gradientNorm = g.norm();
-    if (!std::isfinite(gradientNorm)) {
-      x = start;
-      (void)f(x, g);
-      gradientNorm = g.norm();
-      break;
-    }
-    if (!failed || gradientNorm <= tolerance) break;
-  }
-  return iterations;
-}
-
 }  // namespace
 
 namespace mechanics {
@@ -581,8 +500,7 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body,
     if (!finalStage) activation = std::max(activation, floor * 1.05);
     if (activation <= floor * 1.001) activation = floor * 1.05;
     floorNow = floor;
-    Objective f{energy,  0.0, 0.0, 0.0, 0.0,  0.0, 1.0, nullptr,
-                nullptr, 0.0, {},  {},  kInf, {},  kInf};
+    mechanics::RepeatObjective f(energy);
     f.floor = floor, f.activation = activation, f.stiffness = stiffness, f.penalty = penalty;
     f.maxMove = 0.3 * floor, f.bending = bendingWeight, f.multipliers = &multipliers;
     if (anchor > 0.0) f.anchorAt = &anchorAt, f.anchorStiffness = anchorStiffness;
@@ -597,7 +515,9 @@ PhysicalRelaxation relaxTwoLayer(const TwoLayerBody& body,
           std::min(options.maxIterations - iterations, finalStage ? 3000 : options.stageIterations);
       // The clearing asks for a feasible state, not a deep minimum: LBFGS stops at the acceptance
       // gradient, and the rounds update the lengths' multipliers.
-      iterations += minimize(f, x, budget, accept, gradientNorm);
+      const mechanics::StageResult r = mechanics::minimize(f, x, budget, accept, 0);
+      iterations += r.iterations;
+      gradientNorm = r.gradientNorm;
       stretch = energy.stretch(x);
       multipliers += penalty * stretch;
       const double worst = stretch.cwiseAbs().maxCoeff();
