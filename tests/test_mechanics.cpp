@@ -408,8 +408,8 @@ TEST(Mechanics, BuiltinPatternsRelaxOrFailLoudly) {
   // wale), a garter along its length (more courses per cm than jersey).
   EXPECT_LT(widths["rib-1x1"], 0.7 * widths["jersey"]);
   EXPECT_LT(spacings["garter"], 0.9 * spacings["jersey"]);
-  // Single pique without the anchor continuation fails loudly (with it too, where the
-  // continuation loses its minimum: docs/validation.md section 7). Cross miss converges with it:
+  // Single pique without the anchor continuation fails loudly. With it, as Fabric runs it, it
+  // converges folded (tests/test_mechanics_patterns.cpp, FoldedRelax); cross miss converges flat:
   // AnchorContinuationLowersTheAnchorToNone below and tests/test_mechanics_patterns.cpp.
   PhysicalRelaxOptions quick;
   quick.maxIterations = 300;
@@ -552,6 +552,8 @@ TEST(Mechanics, TwoThreadsGiveTheSameBits) {
     const PhysicalRelaxation a = relaxPhysical(pattern, loop, loop.yarnDiameter, std::nullopt, options);
     options.threads = 2;
     const PhysicalRelaxation b = relaxPhysical(pattern, loop, loop.yarnDiameter, std::nullopt, options);
+    EXPECT_EQ(a.threads, 1) << name;
+    EXPECT_EQ(b.threads, 2) << name << ": the option did not reach the energy";
     EXPECT_EQ(a.iterations, b.iterations) << name;
     EXPECT_EQ(a.stages, b.stages) << name;
     EXPECT_EQ(a.repeatWidth, b.repeatWidth) << name;

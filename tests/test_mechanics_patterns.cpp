@@ -4,8 +4,9 @@
 // docs/patterns.md (a knit's legs in front of the head it is pulled through, a purl's behind, the
 // loop above a tuck over both heads, a float behind what it crosses). The relaxation's report is
 // truthful: converged only with the gradient test passed, otherwise accepted as feasible. Seed and
-// cross miss under --relax=physical keep the conventions too.
+// cross miss under --relax=physical keep the conventions too; single pique folds and does not.
 
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -183,29 +184,58 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
   }
 }
 
-// Seed under --relax=physical: stationary (the gradient test passed), clear of d, its lengths held,
-// and the conventions kept on the relaxed loops. Its state is far from the published fabric's
-// (docs/validation.md: the loops tilt out of the plane, C 1.4·d), which is checked there, not here.
-TEST(PhysicalRelax, SeedIsStationaryAndKeepsTheConventions) {
+// Seed and single pique under --relax=physical: stationary (the gradient test passed), clear of
+// d, their lengths held, and the fold named. Both fold out of the plane (docs/validation.md
+// section 7), the frictionless model's rest state; the analysis warns of it, checked here, and
+// their figures are not a prediction. Seed keeps the conventions on its relaxed loops. Single
+// pique does not: compacted to C 0.20 mm, its knits' legs no longer cross the heads of the
+// tucks they are pulled through in the projection (checked to fail, so that a change that makes
+// it keep them is seen and this test moved on).
+class FoldedRelax : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FoldedRelax, IsStationaryAndNamedFolded) {
   if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxed in the optimised build only";
+  const std::string name = GetParam();
   FabricSpec spec;
-  spec.pattern = builtinPattern("seed");
-  spec.patternName = "seed";
+  spec.pattern = builtinPattern(name);
+  spec.patternName = name;
   spec = resolveFabricSpec(spec);
-  spec.courses = 6;
-  spec.wales = 6;
+  const StitchPattern pattern(spec.pattern);
+  spec.courses = 2 * pattern.rows() + 2;
+  spec.wales = 2 * pattern.columns() + 2;
   spec.relax = true;
   spec.relaxMode = RelaxMode::Physical;
   const Fabric fabric(spec);
   ASSERT_TRUE(fabric.physicalRelaxation());
   const PhysicalRelaxation& r = *fabric.physicalRelaxation();
-  EXPECT_TRUE(r.converged);
-  EXPECT_EQ(r.accepted, RelaxAcceptance::Stationary);
-  EXPECT_LE(r.gradientNorm, r.gradientTolerance);
-  EXPECT_LT(r.maxStretch, 5e-3);
-  EXPECT_GE(analyzeFabric(fabric).clearance.distance, spec.loop.yarnDiameter * (1.0 - 1e-3));
-  EXPECT_GT(checkLoopConventions(fabric, "seed, relaxed physically"), 0);
+  EXPECT_TRUE(r.converged) << name;
+  EXPECT_EQ(r.accepted, RelaxAcceptance::Stationary) << name;
+  EXPECT_LE(r.gradientNorm, r.gradientTolerance) << name;
+  EXPECT_LT(r.maxStretch, 5e-3) << name;
+  const FabricAnalysis a = analyzeFabric(fabric);
+  EXPECT_GE(a.clearance.distance, spec.loop.yarnDiameter * (1.0 - 1e-3)) << name;
+  EXPECT_GT(a.fabricThicknessMm, kFoldedThicknessDiameters * spec.loop.yarnDiameter) << name;
+  EXPECT_TRUE(a.foldWarning.has_value()) << name << " relaxed " << a.fabricThicknessMm
+                                         << " mm thick without the fold warning";
+  if (name == "seed") {
+    EXPECT_GT(checkLoopConventions(fabric, name + ", relaxed physically"), 0) << name;
+  } else {
+    ::testing::TestPartResultArray failures;
+    {
+      ::testing::ScopedFakeTestPartResultReporter reporter(
+          ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &failures);
+      (void)checkLoopConventions(fabric, name + ", relaxed physically");
+    }
+    EXPECT_GT(failures.size(), 0) << name << " now keeps the conventions folded: check them";
+  }
 }
+
+INSTANTIATE_TEST_SUITE_P(Builtins, FoldedRelax, ::testing::Values("seed", "single-pique"),
+                         [](const auto& param) {
+                           std::string n = param.param;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
 
 // Cross miss under --relax=physical: Fabric anchors it to the start and lowers the anchor to none
 // (PhysicalRelaxOptions::anchorRelease), and it reaches a stationary point of the free fabric: no

@@ -32,6 +32,7 @@
 #include "knitsim/geometry/interpolation.hpp"
 #include "knitsim/geometry/two_layer.hpp"
 #include "knitsim/mechanics/physical.hpp"
+#include "knitsim/mechanics/two_layer_relax.hpp"
 #include "knitsim/spec/spec.hpp"
 #include "process.hpp"
 #include "temp_dir.hpp"
@@ -427,6 +428,47 @@ TEST(TwoLayerRelax, RibAndInterlockRelaxPhysically) {
         worst = std::max(worst, std::abs(cellLength(relaxed, c) / cellLength(drawn, c) - 1.0));
     EXPECT_LT(worst, kLengthTolerance) << file << ": a cell's yarn length changed by " << worst;
     test::checkCoursesC2(relaxed, file, false, 5);
+  }
+}
+
+// PhysicalRelaxOptions::threads in the two-layer relaxations: the full rib of a 0.22 mm yarn
+// (drawn closer than d) cleared and relaxed physically (as Fabric runs them) on one thread and on two gives the same bits: every data
+// point, W, C, the energies and the iteration counts.
+TEST(TwoLayerRelax, TwoThreadsGiveTheSameBits) {
+  const Fabric drawn = fabricOf(kData / "full-rib.k", 0.22, false);
+  std::vector<std::vector<CoursePath>> paths(static_cast<size_t>(drawn.courses()));
+  for (int i = 0; i < drawn.courses(); ++i)
+    for (int slot = 0; slot < drawn.courseYarnCount(i); ++slot)
+      paths[static_cast<size_t>(i)].push_back(drawn.coursePath(i, slot));
+  for (const bool physical : {false, true}) {
+    PhysicalRelaxOptions options;
+    if (physical) options.anchor = 1.0, options.anchorRelease = 1.0 / 16.0, options.anchorReleaseFloor = 1e-3;
+    const auto run = [&](int threads) {
+      PhysicalRelaxOptions o = options;
+      o.threads = threads;
+      return physical ? relaxTwoLayerPhysically(*drawn.spec().twoLayer, paths, drawn.loop(), 0.22, o)
+                      : relaxTwoLayer(*drawn.spec().twoLayer, paths, drawn.loop(), 0.22, o);
+    };
+    const PhysicalRelaxation one = run(1), two = run(2);
+    const std::string what = physical ? "relaxed physically" : "cleared";
+    EXPECT_GT(one.iterations, 0) << what;
+    EXPECT_EQ(one.threads, 1) << what;
+    EXPECT_EQ(two.threads, 2) << what << ": the option did not reach the energy";
+    EXPECT_EQ(one.iterations, two.iterations) << what;
+    EXPECT_EQ(one.repeatWidth, two.repeatWidth) << what;
+    EXPECT_EQ(one.courseSpacing, two.courseSpacing) << what;
+    EXPECT_EQ(one.bendingEnergy, two.bendingEnergy) << what;
+    EXPECT_EQ(one.contactEnergy, two.contactEnergy) << what;
+    ASSERT_EQ(one.paths.size(), two.paths.size()) << what;
+    for (size_t i = 0; i < one.paths.size(); ++i) {
+      ASSERT_EQ(one.paths[i].size(), two.paths[i].size()) << what;
+      for (size_t s = 0; s < one.paths[i].size(); ++s) {
+        ASSERT_EQ(one.paths[i][s].dataPoints.size(), two.paths[i][s].dataPoints.size()) << what;
+        for (size_t k = 0; k < one.paths[i][s].dataPoints.size(); ++k)
+          ASSERT_EQ(one.paths[i][s].dataPoints[k], two.paths[i][s].dataPoints[k])
+              << what << ": course " << i << " yarn " << s << " point " << k;
+      }
+    }
   }
 }
 

@@ -1290,6 +1290,7 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
   PhysicalRelaxation report;
   report.yarnDiameter = yarnDiameter;
   report.samplesPerSpan = options.samplesPerSpan;
+  report.threads = energy.threads();
   report.stitchLength = L;
   report.repeatWidthBefore = loop.loopWidth * pattern.columns();
   report.courseSpacingBefore = loop.courseSpacing;

@@ -566,7 +566,8 @@ PhysicalRelaxation clearTwoLayer(const TwoLayerBody& body,
   Repeat rep = repeatOf(drawn, loop.courseSpacing, tol, rows);
   const double d = yarnDiameter / scale;
   const std::vector<std::vector<double>> targets = drawnLengths(rep, scale, d, options.samplesPerSpan);
-  const RepeatEnergy energy(rep.start, scale, targets, d, options.samplesPerSpan);
+  RepeatEnergy energy(rep.start, scale, targets, d, options.samplesPerSpan);
+  energy.setThreads(options.threads);  // PhysicalRelaxOptions::threads: the same bits on either
   VecX x = energy.startVariables();
   const Eigen::Index wi = x.size() - 2, ci = x.size() - 1;
   if (rep.tube) {
@@ -582,6 +583,7 @@ PhysicalRelaxation clearTwoLayer(const TwoLayerBody& body,
   report.yarnDiameter = yarnDiameter;
   report.stitchLength = scale;
   report.samplesPerSpan = options.samplesPerSpan;
+  report.threads = energy.threads();
   // The body's width across its needles: not relaxed (held by the clearing; round a tube closed).
   report.repeatWidthBefore = body.columns * loop.loopWidth;
   report.courseSpacingBefore = rep.tube ? rep.spacing : loop.courseSpacing;
@@ -782,6 +784,7 @@ PhysicalRelaxation relaxTwoLayerPhysically(const TwoLayerBody& body,
   RepeatEnergy energy(rep.start, scale, targets, d, samples);
   energy.pairSides(parentsOf(rep, body), rep.tube ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY());
   energy.keepNeighbourList(true);
+  energy.setThreads(options.threads);
   VecX x = energy.startVariables();
   const Eigen::Index wi = x.size() - 2, ci = x.size() - 1;
   if (rep.tube) {
@@ -820,6 +823,7 @@ PhysicalRelaxation relaxTwoLayerPhysically(const TwoLayerBody& body,
   report.yarnDiameter = yarnDiameter;
   report.stitchLength = scale;
   report.samplesPerSpan = samples;
+  report.threads = energy.threads();
   {
     const RepeatEnergy drawnEnergy(drawnRep.start, scale, targets, d, samples);
     VecX x0 = drawnEnergy.startVariables();

@@ -172,6 +172,7 @@ struct PhysicalRelaxation {
   double maxStretch = 0.0;     //!< largest |ℓ_c - L_c| / L_c over the cells
   int crossingCount = 0;       //!< crossings in the xy projection after (linking numbers kept)
   int samplesPerSpan = 0;      //!< contact samples a knot span of the run that gave this result
+  int threads = 1;             //!< threads of its energy evaluations (PhysicalRelaxOptions::threads)
   std::vector<AnchorStage> anchorStages;  //!< the anchor continuation's stages, when it ran
   double friction = 0.0;        //!< PhysicalRelaxOptions::friction, μ
   double frictionEnergy = 0.0;  //!< the friction term's at the end (EI/L)
@@ -333,6 +334,7 @@ class RepeatEnergy {
   void keepNeighbourList(bool on) { near_ = {}; near_.on = on; }
   //! Threads of an evaluation (1 or 2; PhysicalRelaxOptions::threads): the same result either way.
   void setThreads(int threads);
+  [[nodiscard]] int threads() const noexcept { return threads_; }
 
  private:
   struct Basis {
