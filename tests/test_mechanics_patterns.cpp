@@ -4,9 +4,9 @@
 // docs/patterns.md (a knit's legs in front of the head it is pulled through, a purl's behind, the
 // loop above a tuck over both heads, a float behind what it crosses). The relaxation's report is
 // truthful: converged only with the gradient test passed, otherwise accepted as feasible. Seed and
-// cross miss under --relax=physical keep the conventions too; single pique folds and does not.
+// cross miss under --relax=physical keep the conventions too; single pique fails where its tucks
+// slide out.
 
-#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,10 +14,12 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "knitsim/analysis/analysis.hpp"
@@ -184,58 +186,69 @@ TEST_P(BareRelax, ClearsHoldsTheLengthAndKeepsTheConventions) {
   }
 }
 
-// Seed and single pique under --relax=physical: stationary (the gradient test passed), clear of
-// d, their lengths held, and the fold named. Both fold out of the plane (docs/validation.md
-// section 7), the frictionless model's rest state; the analysis warns of it, checked here, and
-// their figures are not a prediction. Seed keeps the conventions on its relaxed loops. Single
-// pique does not: compacted to C 0.20 mm, its knits' legs no longer cross the heads of the
-// tucks they are pulled through in the projection (checked to fail, so that a change that makes
-// it keep them is seen and this test moved on).
-class FoldedRelax : public ::testing::TestWithParam<std::string> {};
-
-TEST_P(FoldedRelax, IsStationaryAndNamedFolded) {
+// Seed under --relax=physical: stationary (the gradient test passed), clear of d, its lengths
+// held, the conventions kept on the relaxed loops, and the fold named: it folds out of the plane
+// (docs/validation.md section 7), the frictionless model's rest state, and the analysis warns of
+// it; its figures are not a prediction.
+TEST(PhysicalRelax, SeedIsStationaryKeepsTheConventionsAndIsNamedFolded) {
   if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxed in the optimised build only";
-  const std::string name = GetParam();
   FabricSpec spec;
-  spec.pattern = builtinPattern(name);
-  spec.patternName = name;
+  spec.pattern = builtinPattern("seed");
+  spec.patternName = "seed";
   spec = resolveFabricSpec(spec);
-  const StitchPattern pattern(spec.pattern);
-  spec.courses = 2 * pattern.rows() + 2;
-  spec.wales = 2 * pattern.columns() + 2;
+  spec.courses = 6;
+  spec.wales = 6;
   spec.relax = true;
   spec.relaxMode = RelaxMode::Physical;
   const Fabric fabric(spec);
   ASSERT_TRUE(fabric.physicalRelaxation());
   const PhysicalRelaxation& r = *fabric.physicalRelaxation();
-  EXPECT_TRUE(r.converged) << name;
-  EXPECT_EQ(r.accepted, RelaxAcceptance::Stationary) << name;
-  EXPECT_LE(r.gradientNorm, r.gradientTolerance) << name;
-  EXPECT_LT(r.maxStretch, 5e-3) << name;
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.accepted, RelaxAcceptance::Stationary);
+  EXPECT_LE(r.gradientNorm, r.gradientTolerance);
+  EXPECT_LT(r.maxStretch, 5e-3);
   const FabricAnalysis a = analyzeFabric(fabric);
-  EXPECT_GE(a.clearance.distance, spec.loop.yarnDiameter * (1.0 - 1e-3)) << name;
-  EXPECT_GT(a.fabricThicknessMm, kFoldedThicknessDiameters * spec.loop.yarnDiameter) << name;
-  EXPECT_TRUE(a.foldWarning.has_value()) << name << " relaxed " << a.fabricThicknessMm
-                                         << " mm thick without the fold warning";
-  if (name == "seed") {
-    EXPECT_GT(checkLoopConventions(fabric, name + ", relaxed physically"), 0) << name;
-  } else {
-    ::testing::TestPartResultArray failures;
-    {
-      ::testing::ScopedFakeTestPartResultReporter reporter(
-          ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &failures);
-      (void)checkLoopConventions(fabric, name + ", relaxed physically");
-    }
-    EXPECT_GT(failures.size(), 0) << name << " now keeps the conventions folded: check them";
-  }
+  EXPECT_GE(a.clearance.distance, spec.loop.yarnDiameter * (1.0 - 1e-3));
+  EXPECT_GT(a.fabricThicknessMm, kFoldedThicknessDiameters * spec.loop.yarnDiameter);
+  EXPECT_TRUE(a.foldWarning.has_value()) << "relaxed " << a.fabricThicknessMm << " mm thick without the fold warning";
+  EXPECT_GT(checkLoopConventions(fabric, "seed, relaxed physically"), 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Builtins, FoldedRelax, ::testing::Values("seed", "single-pique"),
-                         [](const auto& param) {
-                           std::string n = param.param;
-                           std::replace(n.begin(), n.end(), '-', '_');
-                           return n;
-                         });
+// Single pique under --relax=physical: its anchor continuation is stationary down to 1/16, and
+// below it the tucks slide out from under the loops pulled through them (the knits' legs no
+// longer cross the tucks' heads in the front view, which the linking numbers do not see) as the
+// fabric compacts to C 0.2 mm. The relaxation fails and says so (RepeatEnergy::legsOnTheWrongSide)
+// at the default loop and at -L 2.8 with a seeded yarn, rather than return the compacted state.
+TEST(PhysicalRelax, SinglePiqueFailsWhereItsTucksSlideOut) {
+  if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxed in the optimised build only";
+  const std::uint32_t seed = test::testSeed(61);
+  std::mt19937 rng(seed);
+  const double d = std::uniform_real_distribution<double>(0.13, 0.18)(rng);
+  const std::vector<std::pair<std::optional<double>, double>> cases = {{std::nullopt, 0.16}, {2.8, d}};
+  for (const auto& [stitchLength, diameter] : cases) {
+    std::ostringstream what;
+    what << "seed " << seed << ", single pique, d " << diameter << ", L "
+         << (stitchLength ? std::to_string(*stitchLength) : std::string("(Table I loop)"));
+    FabricSpec spec;
+    spec.pattern = builtinPattern("single-pique");
+    spec.patternName = "single-pique";
+    spec.loop.yarnDiameter = diameter;
+    spec.explicitKeys.insert("yarn_diameter");
+    spec.stitchLength = stitchLength;
+    spec = resolveFabricSpec(spec);
+    spec.relax = true;
+    spec.relaxMode = RelaxMode::Physical;
+    try {
+      const Fabric fabric(spec);
+      ADD_FAILURE() << what.str() << ": relaxed (" << analyzeFabric(fabric).fabricThicknessMm
+                    << " mm thick): check its conventions (checkLoopConventions) and move it to the tests above";
+    } catch (const NumericalError& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find("no longer cross the head of the tuck"), std::string::npos) << what.str() << ": " << message;
+      EXPECT_NE(message.find("stationary down to anchor"), std::string::npos) << what.str() << ": " << message;
+    }
+  }
+}
 
 // Cross miss under --relax=physical: Fabric anchors it to the start and lowers the anchor to none
 // (PhysicalRelaxOptions::anchorRelease), and it reaches a stationary point of the free fabric: no

@@ -404,6 +404,7 @@ void RepeatEnergy::buildSidePairs(const LoopMoves* moves) {
             if (samples_[idx(i)].cell != v || p[idx(i)].y() < top - 0.2126 * height) continue;
             for (int a : legs) sides_.push_back({a, i, sy, sigma});
           }
+          sideGroups_.push_back({static_cast<int>(yi), c, from, v, sy, sigma});
           if (startPaths_[idx(from)].cells[idx(v)] == StitchType::Tuck) next.push_back(v);
         }
         // No head ended here (an eyelet's loop), or loops that are no tucks: none further down.
@@ -419,6 +420,7 @@ void RepeatEnergy::pairSides(const std::vector<std::vector<std::vector<Parent>>>
   // a head the top 0.2126 of an ordinary loop's height of its cell, heights measured along `up`.
   if (parents.size() != yarns_.size()) throw InvalidInputError("one list of parents per yarn");
   sides_.clear();
+  sideGroups_.clear();  // two layers: their own check of the fronts (two_layer_relax.cpp)
   std::vector<V3> p;
   positions(start_, p, 0);
   double height = kInf;
@@ -485,6 +487,91 @@ inline void RepeatEnergy::addPoint(VecX& g, double& gw, double& gc, const Basis&
     gw += wk * b.shift[idx(k)] * d.x();
   }
   if (zeroth) gc += y.row * d.y();
+}
+
+std::string RepeatEnergy::legsOnTheWrongSide(const VecX& x, const VecX& start) const {
+  if (sideGroups_.empty()) return {};
+  std::vector<V3> p, p0;
+  positions(x, p, 0);
+  positions(start, p0, 0);
+  const double wrep = x[wIndex_], hrep = rows_ * x[cIndex_];
+  if (!(wrep > 0.0)) return "the repeat has no width";
+  // Each cell's y extent at x; an ordinary loop's height: the least of a knit or purl cell at the
+  // start, scaled by the repeat's y extent at x against the start's.
+  std::vector<std::vector<std::array<double, 2>>> extent(yarns_.size());
+  double height = kInf, lo = kInf, hi = -kInf, lo0 = kInf, hi0 = -kInf;
+  for (size_t yi = 0; yi < yarns_.size(); ++yi) {
+    extent[yi].assign(idx(yarns_[yi].columns), {kInf, -kInf});
+    std::vector<std::array<double, 2>> extent0(idx(yarns_[yi].columns), {kInf, -kInf});
+    for (int i = yarns_[yi].first; i < yarns_[yi].first + yarns_[yi].count; ++i) {
+      const double y = p[idx(i)].y(), y0 = p0[idx(i)].y();  // the row's offset included
+      auto& e = extent[yi][idx(samples_[idx(i)].cell)];
+      e[0] = std::min(e[0], y), e[1] = std::max(e[1], y);
+      auto& e0 = extent0[idx(samples_[idx(i)].cell)];
+      e0[0] = std::min(e0[0], y0), e0[1] = std::max(e0[1], y0);
+      lo = std::min(lo, y), hi = std::max(hi, y), lo0 = std::min(lo0, y0), hi0 = std::max(hi0, y0);
+    }
+    for (int c = 0; c < yarns_[yi].columns; ++c) {
+      const StitchType t = startPaths_[yi].cells[idx(c)];
+      if (t == StitchType::Knit || t == StitchType::Purl)
+        height = std::min(height, extent0[idx(c)][1] - extent0[idx(c)][0]);
+    }
+  }
+  if (!std::isfinite(height) || !(hi0 > lo0)) return {};
+  height *= (hi - lo) / (hi0 - lo0);
+  const auto cellName = [&](int yarn, int cell) {
+    return "(row " + std::to_string(yarns_[idx(yarn)].row) + ", column " + std::to_string(cell) + ")";
+  };
+  for (const SideGroup& q : sideGroups_) {
+    const Yarn& up = yarns_[idx(q.legYarn)];
+    const Yarn& down = yarns_[idx(q.headYarn)];
+    std::vector<int> legs, heads;
+    for (int i = up.first; i < up.first + up.count; ++i) {
+      const double f = samples_[idx(i)].u * up.columns - q.legCell;
+      if (samples_[idx(i)].cell == q.legCell && f > 0.1 && f < 0.9) legs.push_back(i);
+    }
+    // The head: from the cell's first sample in the band to its last, any dip between included.
+    const double top = extent[idx(q.headYarn)][idx(q.headCell)][1];
+    int first = -1, last = -1;
+    for (int i = down.first; i < down.first + down.count; ++i)
+      if (samples_[idx(i)].cell == q.headCell && p[idx(i)].y() >= top - 0.2126 * height) {
+        if (first < 0) first = i;
+        last = i;
+      }
+    for (int i = first; i >= 0 && i <= last; ++i) heads.push_back(i);
+    if (legs.size() < 2 || heads.size() < 2) continue;
+    // The head's image nearest the legs: sy repeats in y, and in x the whole repeats nearest the
+    // difference of their mean positions.
+    double legX = 0.0, headX = 0.0;
+    for (const int a : legs) legX += p[idx(a)].x();
+    for (const int b : heads) headX += p[idx(b)].x();
+    legX /= static_cast<double>(legs.size());
+    headX /= static_cast<double>(heads.size());
+    const V3 shift(std::round((legX - headX) / wrep) * wrep, q.sy * hrep, 0.0);
+    int found = 0, wrong = 0;
+    for (size_t ka = 0; ka + 1 < legs.size(); ++ka) {
+      if (legs[ka + 1] != legs[ka] + 1) continue;
+      for (size_t kb = 0; kb + 1 < heads.size(); ++kb) {
+        const auto crossing = projectedCrossing(p[idx(legs[ka])], p[idx(legs[ka + 1])], p[idx(heads[kb])] + shift,
+                                                p[idx(heads[kb + 1])] + shift);
+        if (!crossing) continue;
+        ++found;
+        if (crossing->front != q.sigma) ++wrong;
+      }
+    }
+    // A tuck's head is held only by the loop pulled through it: legs that no longer cross it
+    // have let it go (a compacted single pique's tucks slide out below their loops).
+    if (found == 0 && startPaths_[idx(q.headYarn)].cells[idx(q.headCell)] == StitchType::Tuck)
+      return "the legs of the " + std::string(q.sigma > 0 ? "knit " : "purl ") + cellName(q.legYarn, q.legCell) +
+             " no longer cross the head of the tuck " + cellName(q.headYarn, q.headCell) +
+             " that it is pulled through, in the front view";
+    if (wrong > 0)
+      return "the legs of the " + std::string(q.sigma > 0 ? "knit " : "purl ") + cellName(q.legYarn, q.legCell) +
+             " pass " + (q.sigma > 0 ? "behind" : "in front of") + " the head of " +
+             cellName(q.headYarn, q.headCell) + " that it is pulled through, at " + std::to_string(wrong) + " of " +
+             std::to_string(found) + " crossings in the front view";
+  }
+  return {};
 }
 
 double RepeatEnergy::side(const VecX& x, VecX& g, double radius, double stiffness) const {
@@ -1283,6 +1370,7 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
   VecX x = energy.startVariables();
   const Eigen::Index wi = x.size() - 2, ci = x.size() - 1;
   x[ci] = loop.courseSpacing / tableLength;
+  const VecX x0 = x;  // the start, for the leg/head crossings' height scale
 
   const double d = yarnDiameter / L;
   const double finalFloor = d * (1.0 - 0.5 * options.clearanceMargin);
@@ -1374,7 +1462,8 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
     if (energy.stretch(at).cwiseAbs().maxCoeff() > options.feasibleStretch) return;
     if (!(at[wi] < 0.9 * pattern.columns())) return;  // the structure holds (see below)
     const double c = energy.clearance(at, 2.0 * d);
-    const bool kept = RepeatEnergy::crossingsKept(crossingsBefore, energy.crossings(at));
+    const bool kept = RepeatEnergy::crossingsKept(crossingsBefore, energy.crossings(at)) &&
+                      energy.legsOnTheWrongSide(at, x0).empty();
     if (c < need) return;
     if (!kept) return;
     feasible = at;
@@ -1480,7 +1569,8 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
         // so that the relaxation follows the minimum nearest the start.
         const bool stationary = gradientNorm <= accept && stretch.cwiseAbs().maxCoeff() < 5e-3 &&
                                 x[wi] < 0.9 * pattern.columns() &&
-                                RepeatEnergy::crossingsKept(crossingsBefore, energy.crossings(x));
+                                RepeatEnergy::crossingsKept(crossingsBefore, energy.crossings(x)) &&
+                                energy.legsOnTheWrongSide(x, x0).empty();
         report.anchorStages.push_back(anchorStage(x, gradientNorm, clearance, stationary));
         // Not stationary at this anchor: the minimum followed from the start is lost (it moved
         // away or vanished as the anchor was lowered). Going on would be the jump to a far state
@@ -1531,7 +1621,11 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
   report.seconds = elapsed();
   const bool clear = finalStage && clearance >= d * (1.0 - options.clearanceMargin);
   const bool held = report.maxStretch < 5e-3;
-  const bool same = RepeatEnergy::crossingsKept(crossingsBefore, crossingsAfter);
+  // The linking numbers, and each loop's legs on their side of the heads they are pulled through
+  // (a loop slid round a tuck's head keeps them: a compacted single pique).
+  const std::string wrongSide = energy.legsOnTheWrongSide(x, x0);
+  const bool linked = RepeatEnergy::crossingsKept(crossingsBefore, crossingsAfter);
+  const bool same = linked && wrongSide.empty();
   // Interlooped courses hold each other only all together (pairwise their linking numbers are
   // zero: a course can be unravelled): a structure that is not held straightens its yarn.
   const bool holds = report.repeatWidth < 0.9 * L * pattern.columns();
@@ -1572,8 +1666,9 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
         << accept << "), clearance " << report.clearance << " mm of d = "
         << yarnDiameter << " mm, stretch " << report.maxStretch << " (at most 0.005)"
         << (holds ? "" : ", and the yarns straightened (the structure does not hold together)")
-        << (same ? "" : ", and the crossing order changed (" + std::to_string(crossingsBefore.size()) +
-                            " crossings before, " + std::to_string(crossingsAfter.size()) + " after)");
+        << (linked ? "" : ", and the crossing order changed (" + std::to_string(crossingsBefore.size()) +
+                              " crossings before, " + std::to_string(crossingsAfter.size()) + " after)")
+        << (wrongSide.empty() ? "" : ", and " + wrongSide);
     if (releasing) {
       msg << "; the anchor continuation was ";
       if (std::isfinite(anchoredValue)) msg << "stationary down to anchor " << anchoredValue << " and ";

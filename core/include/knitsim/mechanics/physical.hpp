@@ -323,6 +323,15 @@ class RepeatEnergy {
   //! through another changes a linking number.
   [[nodiscard]] static bool crossingsKept(const std::vector<Crossing>& before,
                                           const std::vector<Crossing>& after);
+  //! The stitch graph's leg/head crossings of a single-layer repeat checked at x in the xy
+  //! projection (the front view): where the legs of a knit or purl (its cell without the tenth
+  //! at each end) cross the head of a loop it is pulled through (the top 0.2126 of an ordinary
+  //! loop's height, scaled by the repeat's y extent against `start`'s, as Fabric scales H), they
+  //! must lie in front of it for a knit, behind it for a purl (docs/patterns.md). Where the yarns
+  //! clear d the side at a crossing is never in doubt. The linking numbers miss a loop slid round
+  //! a tuck's head (a compacted single pique). Empty when every crossing is on its side, else a
+  //! sentence naming the first loop that is not. Only buildSidePairs' pairs (single layer).
+  [[nodiscard]] std::string legsOnTheWrongSide(const Eigen::VectorXd& x, const Eigen::VectorXd& start) const;
   //! The relaxed paths in mm (course coordinates), from x: lengths times `mmPerUnit`.
   [[nodiscard]] std::vector<std::vector<CoursePath>> paths(const Eigen::VectorXd& x,
                                                            double mmPerUnit) const;
@@ -367,6 +376,12 @@ class RepeatEnergy {
     int sx = 0;           // the head's x image, where fixedX (pairSides)
     bool fixedX = false;  // else the image nearest the leg
   };
+  //! The leg/head pairs of buildSidePairs by cell, for legsOnTheWrongSide: the legs of cell
+  //! legCell of yarn legYarn pulled through the head of cell headCell of yarn headYarn, moved
+  //! sy repeats in y.
+  struct SideGroup {
+    int legYarn, legCell, headYarn, headCell, sy, sigma;
+  };
   void buildSidePairs(const LoopMoves* moves);
   void positions(const Eigen::VectorXd& x, std::vector<Eigen::Vector3d>& p, int order) const;
   void addPoint(Eigen::VectorXd& g, const Basis& b, const std::array<double, 4>& w,
@@ -402,6 +417,7 @@ class RepeatEnergy {
   std::vector<CoursePath> startPaths_;  // one per yarn
   std::vector<Basis> samples_;
   std::vector<SidePair> sides_;
+  std::vector<SideGroup> sideGroups_;
   std::vector<Stick> sticks_;
   double slip_ = 0.0;
   std::vector<std::vector<double>> targets_;
