@@ -1603,12 +1603,15 @@ FreeFabricEnergy::FreeFabricEnergy(const StitchPattern& pattern, const LoopParam
   const double sampledRepeat = periodic.sampledClearance(xr, 2.0 * d);
   const double sampled = std::min(energy.sampledClearance(x, 2.0 * d), sampledRepeat);
   // The holding yarns must start clear of the fabric: a start inside it would lower the contact
-  // floor for everything (and means the path missed the loops it was to pass through).
+  // floor for everything (and means the path missed the loops it was to pass through). Let 5 %
+  // inside, a rib-1x1 of 3 wales mod 4 (0.967·d) relaxes, but its side wale wraps round its
+  // selvedge turn (side curvature 6.6 /mm at 8 × 7, against 0.8 at 8 × 8): refused.
   if (options.holding && sampled < std::min(d * (1.0 - options.clearanceMargin), sampledRepeat))
     throw NumericalError("the cast-on, bind-off or selvedge yarns cannot start clear of this fabric: "
                          "clearance " + std::to_string(sampled * L) + " mm, d = " + std::to_string(d * L) +
                          " mm (no path found through this pattern's edge loops clears them and "
-                         "the selvedge turns: rib-1x1 with 3 wales mod 4, rib-2x2, seed)");
+                         "the selvedge turns; jersey, garter and rib-1x1 of 0 to 2 wales mod 4 "
+                         "start clear, docs/validation.md section 7)");
   energy.floor = std::min(d * (1.0 - 0.5 * options.clearanceMargin), 0.999 * sampled);
   energy.activation = d * (1.0 + options.activation);
   energy.penalty = 1e4;
