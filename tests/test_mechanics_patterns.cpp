@@ -218,7 +218,8 @@ TEST(PhysicalRelax, SeedIsStationaryKeepsTheConventionsAndIsNamedFolded) {
 // below it the tucks slide out from under the loops pulled through them (the knits' legs no
 // longer cross the tucks' heads in the front view, which the linking numbers do not see) as the
 // fabric compacts to C 0.2 mm. The relaxation fails and says so (RepeatEnergy::legsOnTheWrongSide)
-// at the default loop and at -L 2.8 with a seeded yarn, rather than return the compacted state.
+// at the default loop and at -L 2.8 with a seeded yarn, rather than return the compacted state,
+// and Fabric's error says that a bare --relax clears the chart.
 TEST(PhysicalRelax, SinglePiqueFailsWhereItsTucksSlideOut) {
   if (!test::kOptimizedBuild) GTEST_SKIP() << "relaxed in the optimised build only";
   const std::uint32_t seed = test::testSeed(61);
@@ -246,6 +247,7 @@ TEST(PhysicalRelax, SinglePiqueFailsWhereItsTucksSlideOut) {
       const std::string message = e.what();
       EXPECT_NE(message.find("no longer cross the head of the tuck"), std::string::npos) << what.str() << ": " << message;
       EXPECT_NE(message.find("stationary down to anchor"), std::string::npos) << what.str() << ": " << message;
+      EXPECT_NE(message.find("a bare --relax"), std::string::npos) << what.str() << ": what works, said: " << message;
     }
   }
 }

@@ -418,8 +418,16 @@ void Fabric::relaxPhysically() {
     made->input = spec_.loop;
     made->yarnDiameter = d;
     made->stitchLength = spec_.stitchLength;
-    made->report = relaxPhysical(pattern_, spec_.loop, d, spec_.stitchLength,
-                                 physicalOptions(spec_, pattern_), spec_.loopMoves.get());
+    const PhysicalRelaxOptions options = physicalOptions(spec_, pattern_);
+    try {
+      made->report = relaxPhysical(pattern_, spec_.loop, d, spec_.stitchLength, options, spec_.loopMoves.get());
+    } catch (const NumericalError& e) {
+      // A chart whose anchor continuation broke off (single pique): say what does work for it.
+      if (spec_.relaxMode != RelaxMode::Physical || !(options.anchorRelease > 0.0)) throw;
+      throw NumericalError(std::string(e.what()) +
+                           "; a bare --relax (\"relax\": \"clear\") clears this chart, anchored to its "
+                           "drawn loops");
+    }
     made->output = relaxedLoop(spec_, pattern_, made->report);
     carried = std::move(made);
   }
