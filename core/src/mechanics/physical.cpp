@@ -334,6 +334,36 @@ RepeatEnergy::RepeatEnergy(const std::vector<std::vector<CoursePath>>& start, do
   buildSidePairs(moves);
 }
 
+std::vector<std::vector<std::array<double, 2>>> RepeatEnergy::cellExtents(const std::vector<V3>& p, const V3& up,
+                                                                          double& height) const {
+  height = kInf;
+  std::vector<std::vector<std::array<double, 2>>> extent(yarns_.size());
+  for (size_t yi = 0; yi < yarns_.size(); ++yi) {
+    extent[yi].assign(idx(yarns_[yi].columns), {kInf, -kInf});
+    for (int i = yarns_[yi].first; i < yarns_[yi].first + yarns_[yi].count; ++i) {
+      auto& e = extent[yi][idx(samples_[idx(i)].cell)];
+      const double h = p[idx(i)].dot(up);
+      e[0] = std::min(e[0], h), e[1] = std::max(e[1], h);
+    }
+    for (int c = 0; c < yarns_[yi].columns; ++c) {
+      const StitchType t = startPaths_[yi].cells[idx(c)];
+      if (t == StitchType::Knit || t == StitchType::Purl)
+        height = std::min(height, extent[yi][idx(c)][1] - extent[yi][idx(c)][0]);
+    }
+  }
+  return extent;
+}
+
+std::vector<int> RepeatEnergy::legSamples(int yarn, int cell) const {
+  const Yarn& y = yarns_[idx(yarn)];
+  std::vector<int> legs;
+  for (int i = y.first; i < y.first + y.count; ++i) {
+    const double f = samples_[idx(i)].u * y.columns - cell;
+    if (samples_[idx(i)].cell == cell && f > 0.1 && f < 0.9) legs.push_back(i);
+  }
+  return legs;
+}
+
 void RepeatEnergy::buildSidePairs(const LoopMoves* moves) {
   // The stitch graph's leg/head crossings: the legs of a knit or purl at (i, j) (its cell without
   // the tenth at each end, the feet) against the head of the loop it is pulled through, and of
@@ -343,19 +373,7 @@ void RepeatEnergy::buildSidePairs(const LoopMoves* moves) {
   std::vector<V3> p;
   positions(start_, p, 0);
   double height = kInf;  // an ordinary loop's height: the least y extent of a knit or purl cell
-  std::vector<std::vector<std::array<double, 2>>> extent(yarns_.size());
-  for (size_t yi = 0; yi < yarns_.size(); ++yi) {
-    extent[yi].assign(idx(yarns_[yi].columns), {kInf, -kInf});
-    for (int i = yarns_[yi].first; i < yarns_[yi].first + yarns_[yi].count; ++i) {
-      auto& e = extent[yi][idx(samples_[idx(i)].cell)];
-      e[0] = std::min(e[0], p[idx(i)].y()), e[1] = std::max(e[1], p[idx(i)].y());
-    }
-    for (int c = 0; c < yarns_[yi].columns; ++c) {
-      const StitchType t = startPaths_[yi].cells[idx(c)];
-      if (t == StitchType::Knit || t == StitchType::Purl)
-        height = std::min(height, extent[yi][idx(c)][1] - extent[yi][idx(c)][0]);
-    }
-  }
+  const auto extent = cellExtents(p, V3::UnitY(), height);
   if (!std::isfinite(height)) return;
   // The yarn of repeat row r that makes a loop (knit, purl or tuck) in column c; -1 where all miss.
   const auto looper = [&](int r, int c) {
@@ -376,11 +394,7 @@ void RepeatEnergy::buildSidePairs(const LoopMoves* moves) {
       const StitchType t = startPaths_[yi].cells[idx(c)];
       if (t != StitchType::Knit && t != StitchType::Purl) continue;
       const int sigma = t == StitchType::Knit ? 1 : -1;
-      std::vector<int> legs;
-      for (int i = up.first; i < up.first + up.count; ++i) {
-        const double f = samples_[idx(i)].u * up.columns - c;
-        if (samples_[idx(i)].cell == c && f > 0.1 && f < 0.9) legs.push_back(i);
-      }
+      const std::vector<int> legs = legSamples(static_cast<int>(yi), c);
       // Down the loops it is pulled through: the heads of the row below that ended on its needle,
       // and under a tuck (or where every yarn misses) the loop held on that needle in the row
       // below, up to kMaxHeldCourses courses down. A tuck moved with its held loop takes that
@@ -424,20 +438,7 @@ void RepeatEnergy::pairSides(const std::vector<std::vector<std::vector<Parent>>>
   std::vector<V3> p;
   positions(start_, p, 0);
   double height = kInf;
-  std::vector<std::vector<std::array<double, 2>>> extent(yarns_.size());
-  for (size_t yi = 0; yi < yarns_.size(); ++yi) {
-    extent[yi].assign(idx(yarns_[yi].columns), {kInf, -kInf});
-    for (int i = yarns_[yi].first; i < yarns_[yi].first + yarns_[yi].count; ++i) {
-      auto& e = extent[yi][idx(samples_[idx(i)].cell)];
-      const double h = p[idx(i)].dot(up);
-      e[0] = std::min(e[0], h), e[1] = std::max(e[1], h);
-    }
-    for (int c = 0; c < yarns_[yi].columns; ++c) {
-      const StitchType t = startPaths_[yi].cells[idx(c)];
-      if (t == StitchType::Knit || t == StitchType::Purl)
-        height = std::min(height, extent[yi][idx(c)][1] - extent[yi][idx(c)][0]);
-    }
-  }
+  const auto extent = cellExtents(p, up, height);
   if (!std::isfinite(height)) return;
   for (size_t yi = 0; yi < yarns_.size(); ++yi) {
     const Yarn& leg = yarns_[yi];
@@ -446,11 +447,7 @@ void RepeatEnergy::pairSides(const std::vector<std::vector<std::vector<Parent>>>
       const StitchType t = startPaths_[yi].cells[idx(c)];
       if (t != StitchType::Knit && t != StitchType::Purl) continue;
       const int sigma = t == StitchType::Knit ? 1 : -1;
-      std::vector<int> legs;
-      for (int i = leg.first; i < leg.first + leg.count; ++i) {
-        const double f = samples_[idx(i)].u * leg.columns - c;
-        if (samples_[idx(i)].cell == c && f > 0.1 && f < 0.9) legs.push_back(i);
-      }
+      const std::vector<int> legs = legSamples(static_cast<int>(yi), c);
       for (const Parent& h : parents[yi][idx(c)]) {
         if (h.yarn < 0 || idx(h.yarn) >= yarns_.size() || h.cell < 0 || h.cell >= yarns_[idx(h.yarn)].columns)
           throw InvalidInputError("a parent is not a cell of the repeat");
@@ -498,38 +495,21 @@ std::string RepeatEnergy::legsOnTheWrongSide(const VecX& x, const VecX& start) c
   if (!(wrep > 0.0)) return "the repeat has no width";
   // Each cell's y extent at x; an ordinary loop's height: the least of a knit or purl cell at the
   // start, scaled by the repeat's y extent at x against the start's.
-  std::vector<std::vector<std::array<double, 2>>> extent(yarns_.size());
-  double height = kInf, lo = kInf, hi = -kInf, lo0 = kInf, hi0 = -kInf;
-  for (size_t yi = 0; yi < yarns_.size(); ++yi) {
-    extent[yi].assign(idx(yarns_[yi].columns), {kInf, -kInf});
-    std::vector<std::array<double, 2>> extent0(idx(yarns_[yi].columns), {kInf, -kInf});
-    for (int i = yarns_[yi].first; i < yarns_[yi].first + yarns_[yi].count; ++i) {
-      const double y = p[idx(i)].y(), y0 = p0[idx(i)].y();  // the row's offset included
-      auto& e = extent[yi][idx(samples_[idx(i)].cell)];
-      e[0] = std::min(e[0], y), e[1] = std::max(e[1], y);
-      auto& e0 = extent0[idx(samples_[idx(i)].cell)];
-      e0[0] = std::min(e0[0], y0), e0[1] = std::max(e0[1], y0);
-      lo = std::min(lo, y), hi = std::max(hi, y), lo0 = std::min(lo0, y0), hi0 = std::max(hi0, y0);
-    }
-    for (int c = 0; c < yarns_[yi].columns; ++c) {
-      const StitchType t = startPaths_[yi].cells[idx(c)];
-      if (t == StitchType::Knit || t == StitchType::Purl)
-        height = std::min(height, extent0[idx(c)][1] - extent0[idx(c)][0]);
-    }
-  }
+  double height = kInf, unused = kInf;
+  (void)cellExtents(p0, V3::UnitY(), height);
+  const auto extent = cellExtents(p, V3::UnitY(), unused);
+  double lo = kInf, hi = -kInf, lo0 = kInf, hi0 = -kInf;
+  for (size_t i = 0; i < p.size(); ++i)
+    lo = std::min(lo, p[i].y()), hi = std::max(hi, p[i].y()), lo0 = std::min(lo0, p0[i].y()), hi0 = std::max(hi0, p0[i].y());
   if (!std::isfinite(height) || !(hi0 > lo0)) return {};
   height *= (hi - lo) / (hi0 - lo0);
   const auto cellName = [&](int yarn, int cell) {
     return "(row " + std::to_string(yarns_[idx(yarn)].row) + ", column " + std::to_string(cell) + ")";
   };
   for (const SideGroup& q : sideGroups_) {
-    const Yarn& up = yarns_[idx(q.legYarn)];
     const Yarn& down = yarns_[idx(q.headYarn)];
-    std::vector<int> legs, heads;
-    for (int i = up.first; i < up.first + up.count; ++i) {
-      const double f = samples_[idx(i)].u * up.columns - q.legCell;
-      if (samples_[idx(i)].cell == q.legCell && f > 0.1 && f < 0.9) legs.push_back(i);
-    }
+    const std::vector<int> legs = legSamples(q.legYarn, q.legCell);
+    std::vector<int> heads;
     // The head: from the cell's first sample in the band to its last, any dip between included.
     const double top = extent[idx(q.headYarn)][idx(q.headCell)][1];
     int first = -1, last = -1;
@@ -1462,10 +1442,9 @@ PhysicalRelaxation relaxSampled(const StitchPattern& pattern, const LoopParamete
     if (energy.stretch(at).cwiseAbs().maxCoeff() > options.feasibleStretch) return;
     if (!(at[wi] < 0.9 * pattern.columns())) return;  // the structure holds (see below)
     const double c = energy.clearance(at, 2.0 * d);
-    const bool kept = RepeatEnergy::crossingsKept(crossingsBefore, energy.crossings(at)) &&
-                      energy.legsOnTheWrongSide(at, x0).empty();
     if (c < need) return;
-    if (!kept) return;
+    if (!RepeatEnergy::crossingsKept(crossingsBefore, energy.crossings(at))) return;
+    if (!energy.legsOnTheWrongSide(at, x0).empty()) return;
     feasible = at;
     feasibleGradient = gnorm;
     feasibleClearance = c;

@@ -383,6 +383,14 @@ class RepeatEnergy {
     int legYarn, legCell, headYarn, headCell, sy, sigma;
   };
   void buildSidePairs(const LoopMoves* moves);
+  //! Each yarn's cells' extents along `up` at the sample positions p ([yarn][cell] = {lo, hi}),
+  //! and in `height` an ordinary loop's height: the least extent of a knit or purl cell.
+  [[nodiscard]] std::vector<std::vector<std::array<double, 2>>> cellExtents(const std::vector<Eigen::Vector3d>& p,
+                                                                            const Eigen::Vector3d& up,
+                                                                            double& height) const;
+  //! A knit's or purl's legs: the samples of cell `cell` of yarn `yarn` without the tenth at each
+  //! end (the feet), in order along the yarn.
+  [[nodiscard]] std::vector<int> legSamples(int yarn, int cell) const;
   void positions(const Eigen::VectorXd& x, std::vector<Eigen::Vector3d>& p, int order) const;
   void addPoint(Eigen::VectorXd& g, const Basis& b, const std::array<double, 4>& w,
                 const Eigen::Vector3d& d) const;
