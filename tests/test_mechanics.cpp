@@ -27,6 +27,7 @@
 #include "knitsim/spec/spec.hpp"
 #include "knitsim/stitch/chart.hpp"
 #include "process.hpp"
+#include "same_relaxation.hpp"
 #include "test_support.hpp"
 
 namespace knitsim {
@@ -554,39 +555,7 @@ TEST(Mechanics, TwoThreadsGiveTheSameBits) {
     const PhysicalRelaxation b = relaxPhysical(pattern, loop, loop.yarnDiameter, std::nullopt, options);
     EXPECT_EQ(a.threads, 1) << name;
     EXPECT_EQ(b.threads, 2) << name << ": the option did not reach the energy";
-    EXPECT_EQ(a.iterations, b.iterations) << name;
-    EXPECT_EQ(a.stages, b.stages) << name;
-    EXPECT_EQ(a.repeatWidth, b.repeatWidth) << name;
-    EXPECT_EQ(a.courseSpacing, b.courseSpacing) << name;
-    EXPECT_EQ(a.bendingEnergy, b.bendingEnergy) << name;
-    EXPECT_EQ(a.contactEnergy, b.contactEnergy) << name;
-    EXPECT_EQ(a.lengthEnergy, b.lengthEnergy) << name;
-    EXPECT_EQ(a.gradientNorm, b.gradientNorm) << name;
-    EXPECT_EQ(a.clearance, b.clearance) << name;
-    EXPECT_EQ(a.anchorStages.size(), b.anchorStages.size()) << name;
-    ASSERT_EQ(a.paths.size(), b.paths.size()) << name;
-    size_t compared = 0;
-    for (size_t r = 0; r < a.paths.size(); ++r) {
-      ASSERT_EQ(a.paths[r].size(), b.paths[r].size()) << name;
-      for (size_t s = 0; s < a.paths[r].size(); ++s) {
-        const CoursePath& pa = a.paths[r][s];
-        const CoursePath& pb = b.paths[r][s];
-        ASSERT_EQ(pa.dataPoints.size(), pb.dataPoints.size()) << name;
-        for (size_t k = 0; k < pa.dataPoints.size(); ++k)
-          for (int c = 0; c < 3; ++c) {
-            ASSERT_EQ(pa.dataPoints[k][c], pb.dataPoints[k][c]) << name << ", course " << r << " point " << k;
-            ++compared;
-          }
-        const auto& ca = pa.curve.periodControlPoints();
-        const auto& cb = pb.curve.periodControlPoints();
-        ASSERT_EQ(ca.size(), cb.size()) << name;
-        for (size_t k = 0; k < ca.size(); ++k)
-          for (int c = 0; c < 3; ++c) {
-            ASSERT_EQ(ca[k][c], cb[k][c]) << name << ", course " << r << " control point " << k;
-          }
-      }
-    }
-    EXPECT_GT(compared, 0u) << name;
+    test::expectSameRelaxation(a, b, name);
   }
 }
 

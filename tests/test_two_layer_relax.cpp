@@ -35,6 +35,7 @@
 #include "knitsim/mechanics/two_layer_relax.hpp"
 #include "knitsim/spec/spec.hpp"
 #include "process.hpp"
+#include "same_relaxation.hpp"
 #include "temp_dir.hpp"
 #include "test_support.hpp"
 
@@ -432,8 +433,8 @@ TEST(TwoLayerRelax, RibAndInterlockRelaxPhysically) {
 }
 
 // PhysicalRelaxOptions::threads in the two-layer relaxations: the full rib of a 0.22 mm yarn
-// (drawn closer than d) cleared and relaxed physically (as Fabric runs them) on one thread and on two gives the same bits: every data
-// point, W, C, the energies and the iteration counts.
+// (drawn closer than d), cleared and relaxed physically as Fabric runs them, gives the same bits
+// on one thread and on two (test::expectSameRelaxation).
 TEST(TwoLayerRelax, TwoThreadsGiveTheSameBits) {
   const Fabric drawn = fabricOf(kData / "full-rib.k", 0.22, false);
   std::vector<std::vector<CoursePath>> paths(static_cast<size_t>(drawn.courses()));
@@ -454,21 +455,7 @@ TEST(TwoLayerRelax, TwoThreadsGiveTheSameBits) {
     EXPECT_GT(one.iterations, 0) << what;
     EXPECT_EQ(one.threads, 1) << what;
     EXPECT_EQ(two.threads, 2) << what << ": the option did not reach the energy";
-    EXPECT_EQ(one.iterations, two.iterations) << what;
-    EXPECT_EQ(one.repeatWidth, two.repeatWidth) << what;
-    EXPECT_EQ(one.courseSpacing, two.courseSpacing) << what;
-    EXPECT_EQ(one.bendingEnergy, two.bendingEnergy) << what;
-    EXPECT_EQ(one.contactEnergy, two.contactEnergy) << what;
-    ASSERT_EQ(one.paths.size(), two.paths.size()) << what;
-    for (size_t i = 0; i < one.paths.size(); ++i) {
-      ASSERT_EQ(one.paths[i].size(), two.paths[i].size()) << what;
-      for (size_t s = 0; s < one.paths[i].size(); ++s) {
-        ASSERT_EQ(one.paths[i][s].dataPoints.size(), two.paths[i][s].dataPoints.size()) << what;
-        for (size_t k = 0; k < one.paths[i][s].dataPoints.size(); ++k)
-          ASSERT_EQ(one.paths[i][s].dataPoints[k], two.paths[i][s].dataPoints[k])
-              << what << ": course " << i << " yarn " << s << " point " << k;
-      }
-    }
+    test::expectSameRelaxation(one, two, what);
   }
 }
 
